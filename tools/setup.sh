@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Installs the Debian packages the project needs (only the missing ones) and builds it.
+# Idempotent and non-interactive: run it as often as you like.
+#
+#   tools/setup.sh                       # release build in build/
+#   tools/setup.sh --sanitize build-asan # AddressSanitizer + UBSan build in build-asan/
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+sanitize=OFF
+build_dir=build
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --sanitize) sanitize=ON ;;
+    -h|--help) sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -*) echo "setup.sh: unknown option '$1'" >&2; exit 2 ;;
+    *) build_dir="$1" ;;
+  esac
+  shift
+done
+
+packages=(
+  build-essential cmake ninja-build ccache pkg-config
+  libtbb-dev libyaml-cpp-dev libspdlog-dev libeigen3-dev
+  libopencv-dev opencv-data liblbfgspp-dev liblo-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libdlib-dev libdlib-data
+)
+missing=()
+for package in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" ||
+    missing+=("$package")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup.sh: installing ${missing[*]}"
+  sudo_cmd=()
+  [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+  "${sudo_cmd[@]}" apt-get update -q
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDDE_SANITIZE="$sanitize"
+cmake --build "$build_dir" -j "$(nproc)"
