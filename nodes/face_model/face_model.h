@@ -1,0 +1,140 @@
+// The dynamic expression model (DEM, paper §3.1 and §6 "Face tensor preparation") built from
+// ICT-FaceKit: the face area of the ICT mesh as a linear model
+//
+//   B(u)·e = neutral + Σ_i u_i I_i + Σ_j e_j E_j        (model space, centimetres)
+//
+// with identity modes I_i (pre-scaled by ICT: u_i ~ N(0,1)) and 53 ARKit-named expression
+// deltas E_j (e_j in [0,1], the same for every identity). A FaceModel is immutable data: the
+// mesh, the bases, the 68 landmark definitions and the face-contour candidate lines. Per-frame
+// work goes through LandmarkEvaluator (landmarks.h), which touches only the vertices the
+// landmarks need; mesh() evaluates all face-area vertices for rendering.
+//
+// Coordinates. Model space is ICT's space turned 180° about its x axis so that it matches an
+// OpenCV camera: +x is the subject's left (the image's right), +y points down (towards the
+// chin), +z points from the face into the head (away from the camera). A face with rotation
+// R = identity therefore looks straight into a camera at the origin that looks along +z, and a
+// camera-space point (X, Y, Z), Z > 0, projects to x = f·X/Z + cx, y = f·Y/Z + cy in pixels
+// (y down). The origin is ICT's (inside the head, behind the nose); units are centimetres.
+//
+// Files. FaceModel::build() reads an ICT-FaceKit folder (this project's
+// ../shared/data/ict-face-model or the original FaceXModel folder: only `v` and `f` lines of
+// the OBJ files are read) and save() writes a compact versioned binary file (".ddem") with a
+// checksum; load() reads it back. `dde model build` does both (see tools/dde/cmd_model.cpp).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <filesystem>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace dde::face {
+
+// A missing, truncated, corrupt or incompatible model file or ICT folder. The message is one
+// sentence that names the file and says what was expected.
+class ModelError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+inline constexpr int kLandmarkCount = 68;      // iBUG 300-W / Multi-PIE markup
+inline constexpr int kContourLandmarkCount = 17;  // landmarks 0-16 (jaw line), move with pose
+inline constexpr int kExpressionCount = 53;    // ICT-FaceKit expression shapes
+
+// $DDE_FACE_MODEL if set, else <the build directory>/face_model.ddem (the file
+// `dde model build` writes by default).
+std::filesystem::path defaultModelPath();
+
+// Where build() looks by default: dde::dataDir() / "ict-face-model".
+std::filesystem::path defaultIctFolder();
+
+// One line of face-contour candidates (paper §6, Fig. 4a): vertices across the cheek or jaw,
+// ordered from the inner (front of the face) end to the outer end. Per pose the silhouette
+// picks one vertex from each line; lines are ordered along the jaw from the subject's right
+// temple (landmark 0) over the chin (landmark 8) to the left temple (landmark 16).
+struct ContourLine {
+  std::vector<int> vertices;
+};
+
+class FaceModel {
+ public:
+  // Called during build() with (files read, files in total).
+  using Progress = std::function<void(int done, int total)>;
+
+  // Reads a model file written by save(). Throws ModelError naming the file when it is
+  // missing, truncated, corrupt (checksum) or of another format version.
+  static FaceModel load(const std::filesystem::path& file);
+
+  // Builds the model from an ICT-FaceKit folder keeping the first identityCount identity
+  // modes (1..100). Throws ModelError naming the folder or file when something is missing or
+  // malformed.
+  static FaceModel build(const std::filesystem::path& ictFolder, int identityCount,
+                         const Progress& progress = {});
+
+  // Writes the binary model file (atomically: a temporary file renamed into place).
+  void save(const std::filesystem::path& file) const;
+
+  int vertexCount() const { return static_cast<int>(neutral_.cols()); }  // face area: 9409
+  int identityCount() const { return static_cast<int>(identityBasis_.cols()); }
+  static constexpr int expressionCount() { return kExpressionCount; }
+
+  // ICT expression names in the order of e ("browDown_L", ..., "noseSneer_R").
+  const std::vector<std::string>& expressionNames() const { return expressionNames_; }
+  // Index of an expression name in e, or -1.
+  int expressionIndex(const std::string& name) const;
+
+  // The mesh: neutral positions (3 x V), triangles (3 x T, vertex indices; ICT's quads split).
+  const Eigen::Matrix3Xf& neutral() const { return neutral_; }
+  const Eigen::Matrix3Xi& triangles() const { return triangles_; }
+
+  // Bases, one column per mode; rows are x0 y0 z0 x1 y1 z1 ... (3V rows).
+  const Eigen::MatrixXf& identityBasis() const { return identityBasis_; }
+  const Eigen::MatrixXf& expressionBasis() const { return expressionBasis_; }
+
+  // The 68 landmark vertices of the ICT README (contour ones are the frontal choice); the
+  // internal landmarks 17-67 always use these vertices.
+  const std::array<int, kLandmarkCount>& landmarkVertices() const { return landmarkVertices_; }
+
+  // Contour candidate lines and, per contour landmark 0-16, its arc-length fraction in [0,1]
+  // along the projected silhouette curve (measured on the frontal neutral at build time).
+  const std::vector<ContourLine>& contourLines() const { return contourLines_; }
+  const std::array<double, kContourLandmarkCount>& contourFractions() const {
+    return contourFractions_;
+  }
+
+  // Left/right mirror partner of every vertex (x -> -x), from the symmetric ICT topology.
+  const std::vector<int>& mirrorVertex() const { return mirrorVertex_; }
+
+  // Model-space position of one vertex for identity u (size identityCount()) and expression
+  // e (size 53). Either may be empty, meaning zeros.
+  Eigen::Vector3d vertex(int index, const Eigen::VectorXd& u, const Eigen::VectorXd& e) const;
+
+  // Every face-area vertex in model space (3 x V), for rendering and export.
+  Eigen::Matrix3Xd mesh(const Eigen::VectorXd& u, const Eigen::VectorXd& e) const;
+
+  // Per-vertex unit normals of a mesh with this model's triangles (outward, area-weighted).
+  Eigen::Matrix3Xd vertexNormals(const Eigen::Matrix3Xd& vertices) const;
+
+  // Fraction of the identity variance of the 68 landmark positions (frontal ones) that the
+  // first n modes of the ICT folder explain, n = 1..100, measured at build time (u ~ N(0,1)
+  // makes mode i's variance |I_i restricted to the landmarks|²). Empty for loaded files that
+  // did not store it.
+  const std::vector<double>& landmarkVarianceExplained() const { return landmarkVarianceExplained_; }
+
+ private:
+  friend class FaceModelIo;
+  Eigen::Matrix3Xf neutral_;
+  Eigen::Matrix3Xi triangles_;
+  Eigen::MatrixXf identityBasis_;
+  Eigen::MatrixXf expressionBasis_;
+  std::vector<std::string> expressionNames_;
+  std::array<int, kLandmarkCount> landmarkVertices_{};
+  std::vector<ContourLine> contourLines_;
+  std::array<double, kContourLandmarkCount> contourFractions_{};
+  std::vector<int> mirrorVertex_;
+  std::vector<double> landmarkVarianceExplained_;
+};
+
+}  // namespace dde::face
