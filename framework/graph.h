@@ -1,0 +1,94 @@
+// Graphs: the YAML files users run and edit, loaded and validated into a GraphSpec the
+// runtime executes.
+//
+//   # graphs/example.yaml
+//   max_in_flight: 4              # frames on the main path at once (default 4)
+//   nodes:
+//     - {name: source, type: Counter, params: {count: 100, rate: 200}}
+//     - {name: work, type: Sleep, concurrency: 2, params: {delay_ms: 2}}
+//     - {name: tracker, include: subgraphs/chain.yaml, params: {inner.amount: 3}}
+//     - {name: learn, type: Sleep, async: true, queue: 4}
+//     - {name: sink, type: Print}
+//   edges:
+//     - source.OUT -> work.IN
+//     - back: learn.OUT -> work.FEEDBACK    # latest value, never blocks
+//
+// A node entry has `name` (snake_case) and either `type` (a registered node type) or
+// `include` (a subgraph file, relative to the including file). Node entries may also set
+// `params`, `async: true` (own thread, never stalls the main path; its outputs feed back edges
+// only), `queue` (an async node's input queue length, default 4) and `concurrency` (how many
+// process() calls of a parallel node run at once; default: unlimited, bounded by
+// max_in_flight).
+//
+// A subgraph file has the same form plus `inputs:` and `outputs:`, mapping the tags the
+// includer sees to inner ports:  `inputs: {IN: first.IN}`, `outputs: {OUT: last.OUT}`
+// (an input may map to a list of inner ports). Its nodes are named `<include name>/<name>`;
+// the include entry's `params` set inner parameters as `inner_node.param: value`.
+//
+// Validation collects every error before anything runs, each as `file:line:column: message`.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "framework/node.h"
+
+namespace dde {
+
+struct SourceLocation {
+  std::string file;  // or a pseudo-file such as "--set source.count=x"
+  int line = 0;      // 1-based; 0 when the location has no line
+  int column = 0;
+};
+
+struct Diagnostic {
+  SourceLocation where;
+  std::string message;
+  // `file:line:column: message` (or `file: message` without a line).
+  std::string format() const;
+};
+
+struct NodeSpec {
+  std::string name;  // full name: include prefixes joined by '/'
+  const NodeRegistry::Entry* type = nullptr;
+  NodeParams params;  // every declared parameter, defaults filled in
+  bool async = false;
+  int concurrency = 1;  // 0: unlimited (parallel nodes only)
+  int queueSize = 4;    // async nodes: inputs waiting while the node is busy
+  SourceLocation where;
+};
+
+struct EdgeSpec {
+  int fromNode = -1, fromPort = -1;  // node index in GraphSpec::nodes, output port index
+  int toNode = -1, toPort = -1;      // node index, input port index
+  bool back = false;
+  SourceLocation where;
+};
+
+struct GraphSpec {
+  std::filesystem::path file;
+  int maxInFlight = 4;
+  std::vector<NodeSpec> nodes;
+  std::vector<EdgeSpec> edges;
+
+  int findNode(const std::string& name) const;  // index or -1
+  std::string portName(int node, int port, bool output) const;  // "node.TAG"
+};
+
+struct GraphLoadResult {
+  GraphSpec graph;
+  std::vector<Diagnostic> errors;  // sorted by file and position
+  bool ok() const { return errors.empty(); }
+};
+
+// Reads FILE (and its includes), applies OVERRIDES ("node.param=value", as from --set) and
+// validates the result against the node registry.
+GraphLoadResult loadGraph(const std::filesystem::path& file,
+                          const std::vector<std::string>& overrides = {});
+
+// Graphviz text of a valid graph (back edges dashed, async nodes as boxes, subgraphs clustered).
+std::string toDot(const GraphSpec& graph);
+
+}  // namespace dde

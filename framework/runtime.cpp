@@ -1,0 +1,479 @@
+#include "framework/runtime.h"
+
+#include <oneapi/tbb/flow_graph.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <algorithm>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+namespace dde {
+
+namespace flow = tbb::flow;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// Counts the terminal nodes still working on one frame; the last one frees the frame's
+// slot in the limiter.
+struct FrameToken {
+  explicit FrameToken(int terminals) : remaining(terminals) {}
+  std::atomic<int> remaining;
+};
+
+// What travels on main-path edges: one frame's packets from one producer (or, after a join,
+// from several producers, concatenated in the consumer's producer order).
+struct Frame {
+  std::uint64_t seq = 0;
+  Timestamp timestamp = 0;
+  std::shared_ptr<FrameToken> token;
+  std::vector<Packet> packets;
+};
+
+std::uint64_t seqOf(const Frame& frame) { return frame.seq; }
+
+using Join = flow::join_node<std::tuple<Frame, Frame>, flow::key_matching<std::uint64_t>>;
+using Overwrite = flow::overwrite_node<Packet>;
+using AsyncNode = flow::async_node<Frame, flow::continue_msg>;
+
+}  // namespace
+
+class GraphRunner::Impl {
+ public:
+  explicit Impl(const GraphSpec& graph) : graph_(graph) {
+    const int count = static_cast<int>(graph.nodes.size());
+    for (int i = 0; i < count; ++i) {
+      RuntimeNode& node = nodes_.emplace_back();
+      node.spec = &graph.nodes[i];
+      node.contract = &node.spec->type->contract;
+      node.inputs.resize(node.contract->inputs().size());
+      node.observers.resize(node.contract->inputs().size());
+      node.backOutputs.resize(node.contract->outputs().size());
+    }
+  }
+
+  ~Impl() { stopWorkers(); }
+
+  void observeInput(const std::string& nodeName, const std::string& tag, Observer observer) {
+    const int index = graph_.findNode(nodeName);
+    if (index < 0) throw std::invalid_argument("no node named '" + nodeName + "'");
+    const int port = nodes_[index].contract->inputIndex(tag);
+    if (port < 0) throw std::invalid_argument("node '" + nodeName + "' has no input '" + tag + "'");
+    nodes_[index].observers[port].push_back(std::move(observer));
+    nodes_[index].observed = true;
+  }
+
+  RunResult run() {
+    const auto start = Clock::now();
+    RunResult result;
+    computeOrder();
+    std::vector<int> opened;
+    for (int index : order_) {
+      RuntimeNode& node = nodes_[index];
+      if (!guard(node, "open", [&] {
+            node.impl = node.spec->type->create();
+            node.impl->open(node.spec->params);
+          }))
+        break;
+      opened.push_back(index);
+    }
+    if (!failed_) {
+      build();
+      for (auto& node : nodes_)
+        if (node.spec->async) node.worker = std::thread([this, &node] { asyncWorker(node); });
+      if (!source_) throw std::logic_error("graph has no source");
+      source_->activate();
+      graph_flow_.wait_for_all();
+      stopWorkers();
+    }
+    for (int index : opened) guard(nodes_[index], "close", [&] { nodes_[index].impl->close(); });
+
+    result.ok = !failed_;
+    result.error = firstError_;
+    result.stopped = stop_.load() && !failed_;
+    result.frames = static_cast<std::int64_t>(nextSeq_);
+    result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    for (const auto& node : nodes_) {
+      NodeStats s;
+      s.name = node.spec->name;
+      s.type = node.spec->type->name;
+      s.packetsIn = node.packetsIn.load();
+      s.packetsOut = node.packetsOut.load();
+      s.drops = node.drops.load();
+      s.calls = node.calls.load();
+      s.p50Ms = node.latency.quantile(0.5) / 1e6;
+      s.p99Ms = node.latency.quantile(0.99) / 1e6;
+      result.stats.push_back(s);
+    }
+    return result;
+  }
+
+  void requestStop() noexcept { stop_.store(true); }
+
+ private:
+  struct InputSlot {
+    bool connected = false;
+    bool back = false;
+    int offset = 0;                 // main path: index in the (joined) frame's packets
+    Overwrite* latest = nullptr;    // back edge: the producer's latest value
+  };
+
+  struct RuntimeNode {
+    const NodeSpec* spec = nullptr;
+    const NodeContract* contract = nullptr;
+    std::unique_ptr<Node> impl;
+    std::vector<int> producers;  // distinct main-path producers, in join order
+    std::vector<InputSlot> inputs;
+    std::vector<std::vector<Observer>> observers;
+    bool observed = false;
+    std::mutex observerMutex;
+    std::vector<Overwrite*> backOutputs;  // per output port: the overwrite_node its back edges read
+    bool terminal = false;
+    bool mayReorder = false;            // its output stream may be out of timestamp order
+    flow::receiver<Frame>* entry = nullptr;
+    flow::sender<Frame>* exit = nullptr;
+    AsyncNode::gateway_type* gateway = nullptr;
+
+    // Async nodes: the queue between the main path and the node's own thread.
+    std::thread worker;
+    std::mutex queueMutex;
+    std::condition_variable queueReady;
+    std::deque<Frame> queue;
+    bool shutdown = false;
+
+    std::atomic<std::int64_t> packetsIn{0}, packetsOut{0}, drops{0}, calls{0};
+    LatencyHistogram latency;
+  };
+
+  template <class Function>
+  bool guard(RuntimeNode& node, const char* phase, Function&& function) {
+    try {
+      function();
+      return true;
+    } catch (const std::exception& error) {
+      fail(node, phase, error.what());
+    } catch (...) {
+      fail(node, phase, "unknown exception");
+    }
+    return false;
+  }
+
+  void fail(RuntimeNode& node, const char* phase, const std::string& what) {
+    std::lock_guard lock(errorMutex_);
+    if (!failed_.exchange(true))
+      firstError_ = "node '" + node.spec->name + "' (" + node.spec->type->name + ") failed in " + phase + ": " + what;
+  }
+
+  // Topological order over main-path edges (the graph is a validated DAG on them).
+  void computeOrder() {
+    const int count = static_cast<int>(nodes_.size());
+    std::vector<int> indegree(count, 0);
+    for (const auto& edge : graph_.edges)
+      if (!edge.back) ++indegree[edge.toNode];
+    std::vector<int> ready;
+    for (int i = 0; i < count; ++i)
+      if (indegree[i] == 0) ready.push_back(i);
+    while (!ready.empty()) {
+      const int node = ready.front();
+      ready.erase(ready.begin());
+      order_.push_back(node);
+      for (const auto& edge : graph_.edges)
+        if (!edge.back && edge.fromNode == node && --indegree[edge.toNode] == 0) ready.push_back(edge.toNode);
+    }
+  }
+
+  template <class T, class... Args>
+  T& own(Args&&... args) {
+    auto node = std::make_unique<T>(std::forward<Args>(args)...);
+    T& ref = *node;
+    owned_.push_back(std::move(node));
+    return ref;
+  }
+
+  void build() {
+    // Inputs: which producer feeds each port, and where its packet sits in the joined frame.
+    std::map<std::pair<int, int>, Overwrite*> overwrites;
+    for (const auto& edge : graph_.edges) {
+      RuntimeNode& consumer = nodes_[edge.toNode];
+      InputSlot& slot = consumer.inputs[edge.toPort];
+      slot.connected = true;
+      slot.back = edge.back;
+      if (edge.back) {
+        auto key = std::make_pair(edge.fromNode, edge.fromPort);
+        if (!overwrites.count(key)) {
+          overwrites[key] = &own<Overwrite>(graph_flow_);
+          nodes_[edge.fromNode].backOutputs[edge.fromPort] = overwrites[key];
+        }
+        slot.latest = overwrites[key];
+        continue;
+      }
+      auto& producers = consumer.producers;
+      if (std::find(producers.begin(), producers.end(), edge.fromNode) == producers.end())
+        producers.push_back(edge.fromNode);
+    }
+    for (auto& consumer : nodes_) {
+      for (const auto& edge : graph_.edges) {
+        if (edge.back || &nodes_[edge.toNode] != &consumer) continue;
+        int offset = 0;
+        for (int producer : consumer.producers) {
+          if (producer == edge.fromNode) break;
+          offset += static_cast<int>(nodes_[producer].contract->outputs().size());
+        }
+        consumer.inputs[edge.toPort].offset = offset + edge.fromPort;
+      }
+    }
+    // Terminals: main-path nodes no main-path node consumes.
+    std::vector<bool> consumed(nodes_.size(), false);
+    for (const auto& edge : graph_.edges)
+      if (!edge.back && !nodes_[edge.toNode].spec->async) consumed[edge.fromNode] = true;
+    for (std::size_t i = 0; i < nodes_.size(); ++i)
+      if (!nodes_[i].spec->async && !consumed[i]) {
+        nodes_[i].terminal = true;
+        ++terminalCount_;
+      }
+
+    for (int index : order_) buildNode(nodes_[index]);
+    for (int index : order_) connectInputs(nodes_[index]);
+
+    auto& done = own<flow::function_node<Frame, flow::continue_msg>>(
+        graph_flow_, flow::unlimited, [this](const Frame& frame) {
+          if (frame.token && frame.token->remaining.fetch_sub(1) == 1) limiter_->decrementer().try_put(flow::continue_msg());
+          return flow::continue_msg();
+        });
+    for (auto& node : nodes_)
+      if (node.terminal) flow::make_edge(*node.exit, done);
+  }
+
+  void buildNode(RuntimeNode& node) {
+    if (node.contract->isSource()) {
+      source_ = &own<flow::input_node<Frame>>(graph_flow_, [this, &node](tbb::flow_control& control) {
+        return runSource(node, control);
+      });
+      limiter_ = &own<flow::limiter_node<Frame>>(graph_flow_, static_cast<std::size_t>(graph_.maxInFlight));
+      flow::make_edge(*source_, *limiter_);
+      node.exit = limiter_;
+      return;
+    }
+    bool reorderedInput = node.producers.size() > 1;
+    for (int producer : node.producers) reorderedInput = reorderedInput || nodes_[producer].mayReorder;
+    const bool parallel = node.spec->concurrency != 1;
+    node.mayReorder = parallel;
+    flow::receiver<Frame>* body = nullptr;
+    if (node.spec->async) {
+      auto& async = own<AsyncNode>(graph_flow_, flow::unlimited,
+                                   [this, &node](const Frame& frame, AsyncNode::gateway_type&) {
+                                     enqueue(node, frame);
+                                   });
+      node.gateway = &async.gateway();
+      body = &async;
+    } else {
+      std::size_t concurrency = flow::serial;
+      if (parallel) concurrency = node.spec->concurrency == 0 ? std::size_t(flow::unlimited) : std::size_t(node.spec->concurrency);
+      auto& function = own<flow::function_node<Frame, Frame>>(
+          graph_flow_, concurrency, [this, &node](const Frame& frame) { return runNode(node, frame); });
+      node.exit = &function;
+      body = &function;
+    }
+    if (reorderedInput && !parallel) {
+      auto& sequencer = own<flow::sequencer_node<Frame>>(graph_flow_, [](const Frame& frame) {
+        return static_cast<std::size_t>(frame.seq);
+      });
+      flow::make_edge(sequencer, *body);
+      node.entry = &sequencer;
+    } else {
+      node.entry = body;
+    }
+  }
+
+  // Joins the node's producers pairwise by sequence number into one frame stream.
+  void connectInputs(RuntimeNode& node) {
+    if (node.producers.empty()) return;
+    flow::sender<Frame>* stream = nodes_[node.producers[0]].exit;
+    for (std::size_t i = 1; i < node.producers.size(); ++i) {
+      auto& join = own<Join>(graph_flow_, seqOf, seqOf);
+      auto& merge = own<flow::function_node<std::tuple<Frame, Frame>, Frame>>(
+          graph_flow_, flow::unlimited, [](const std::tuple<Frame, Frame>& pair) {
+            Frame merged = std::get<0>(pair);
+            const auto& more = std::get<1>(pair).packets;
+            merged.packets.insert(merged.packets.end(), more.begin(), more.end());
+            return merged;
+          });
+      flow::make_edge(*stream, flow::input_port<0>(join));
+      flow::make_edge(*nodes_[node.producers[i]].exit, flow::input_port<1>(join));
+      flow::make_edge(join, merge);
+      stream = &merge;
+    }
+    flow::make_edge(*stream, *node.entry);
+  }
+
+  Frame runSource(RuntimeNode& node, tbb::flow_control& control) {
+    if (sourceEnded_ || stop_.load() || failed_.load()) {
+      control.stop();
+      return {};
+    }
+    Frame frame;
+    frame.seq = nextSeq_;
+    frame.packets.resize(node.contract->outputs().size());
+    ProcessContext context(*node.contract, node.spec->name, static_cast<Timestamp>(nextSeq_), {}, frame.packets);
+    const bool ok = guard(node, "process", [&] {
+      const auto begin = Clock::now();
+      node.impl->process(context);
+      node.latency.record(static_cast<std::uint64_t>((Clock::now() - begin).count()));
+      node.calls.fetch_add(1, std::memory_order_relaxed);
+      const bool anyOutput = std::any_of(frame.packets.begin(), frame.packets.end(), [](const Packet& p) { return !p.empty(); });
+      if (context.endOfStreamRequested() && !anyOutput) return;  // nothing more to send
+      if (nextSeq_ > 0 && context.timestamp() <= lastSourceTimestamp_)
+        throw std::runtime_error("timestamps must increase, got " + std::to_string(context.timestamp()) + " after " +
+                                 std::to_string(lastSourceTimestamp_));
+    });
+    const bool anyOutput = std::any_of(frame.packets.begin(), frame.packets.end(), [](const Packet& p) { return !p.empty(); });
+    if (!ok || (context.endOfStreamRequested() && !anyOutput)) {
+      control.stop();
+      return {};
+    }
+    sourceEnded_ = context.endOfStreamRequested();
+    frame.timestamp = context.timestamp();
+    lastSourceTimestamp_ = frame.timestamp;
+    for (auto& packet : frame.packets)
+      if (!packet.empty()) packet = packet.at(frame.timestamp);
+    finishOutputs(node, frame.packets);
+    frame.token = std::make_shared<FrameToken>(terminalCount_);
+    ++nextSeq_;
+    return frame;
+  }
+
+  // Gathers the node's inputs for one frame: main-path packets from the frame, back edges'
+  // latest values.
+  std::vector<Packet> gatherInputs(RuntimeNode& node, const Frame& frame, bool& anyMainInput) {
+    std::vector<Packet> inputs(node.inputs.size());
+    anyMainInput = false;
+    for (std::size_t p = 0; p < node.inputs.size(); ++p) {
+      const InputSlot& slot = node.inputs[p];
+      if (!slot.connected) continue;
+      if (slot.back) {
+        Packet latest;
+        if (slot.latest->try_get(latest)) inputs[p] = latest;
+      } else {
+        inputs[p] = frame.packets[slot.offset];
+        anyMainInput = anyMainInput || !inputs[p].empty();
+      }
+      if (!inputs[p].empty()) node.packetsIn.fetch_add(1, std::memory_order_relaxed);
+    }
+    if (node.observed) {
+      std::lock_guard lock(node.observerMutex);
+      for (std::size_t p = 0; p < inputs.size(); ++p)
+        for (const auto& observer : node.observers[p]) observer(inputs[p]);
+    }
+    return inputs;
+  }
+
+  void processOne(RuntimeNode& node, const Frame& frame, std::vector<Packet>& outputs) {
+    bool anyMainInput = false;
+    std::vector<Packet> inputs = gatherInputs(node, frame, anyMainInput);
+    if (!anyMainInput || failed_.load()) return;
+    ProcessContext context(*node.contract, node.spec->name, frame.timestamp, inputs, outputs);
+    guard(node, "process", [&] {
+      const auto begin = Clock::now();
+      node.impl->process(context);
+      node.latency.record(static_cast<std::uint64_t>((Clock::now() - begin).count()));
+      node.calls.fetch_add(1, std::memory_order_relaxed);
+    });
+    finishOutputs(node, outputs);
+  }
+
+  void finishOutputs(RuntimeNode& node, const std::vector<Packet>& outputs) {
+    for (std::size_t p = 0; p < outputs.size(); ++p) {
+      if (outputs[p].empty()) continue;
+      node.packetsOut.fetch_add(1, std::memory_order_relaxed);
+      if (node.backOutputs[p]) node.backOutputs[p]->try_put(outputs[p]);
+    }
+  }
+
+  Frame runNode(RuntimeNode& node, const Frame& frame) {
+    Frame out;
+    out.seq = frame.seq;
+    out.timestamp = frame.timestamp;
+    out.token = frame.token;
+    out.packets.resize(node.contract->outputs().size());
+    processOne(node, frame, out.packets);
+    return out;
+  }
+
+  void enqueue(RuntimeNode& node, const Frame& frame) {
+    Frame copy = frame;
+    copy.token.reset();  // async work never holds the main path's frame slot
+    std::lock_guard lock(node.queueMutex);
+    if (static_cast<int>(node.queue.size()) >= node.spec->queueSize) {
+      // Busy: drop the oldest waiting frame so the node works on fresh data.
+      node.queue.pop_front();
+      node.drops.fetch_add(1, std::memory_order_relaxed);
+      node.gateway->release_wait();
+    }
+    node.gateway->reserve_wait();
+    node.queue.push_back(std::move(copy));
+    node.queueReady.notify_one();
+  }
+
+  void asyncWorker(RuntimeNode& node) {
+    for (;;) {
+      Frame frame;
+      {
+        std::unique_lock lock(node.queueMutex);
+        node.queueReady.wait(lock, [&] { return node.shutdown || !node.queue.empty(); });
+        if (node.queue.empty()) return;
+        frame = std::move(node.queue.front());
+        node.queue.pop_front();
+      }
+      std::vector<Packet> outputs(node.contract->outputs().size());
+      processOne(node, frame, outputs);
+      node.gateway->release_wait();
+    }
+  }
+
+  void stopWorkers() {
+    for (auto& node : nodes_) {
+      if (!node.worker.joinable()) continue;
+      {
+        std::lock_guard lock(node.queueMutex);
+        node.shutdown = true;
+      }
+      node.queueReady.notify_all();
+      node.worker.join();
+    }
+  }
+
+  const GraphSpec& graph_;
+  flow::graph graph_flow_;
+  std::vector<std::unique_ptr<flow::graph_node>> owned_;
+  std::deque<RuntimeNode> nodes_;  // stable addresses: TBB bodies hold references
+  std::vector<int> order_;
+  flow::input_node<Frame>* source_ = nullptr;
+  flow::limiter_node<Frame>* limiter_ = nullptr;
+  int terminalCount_ = 0;
+
+  // The source runs serially (input_node), so these need no lock.
+  std::uint64_t nextSeq_ = 0;
+  Timestamp lastSourceTimestamp_ = 0;
+  bool sourceEnded_ = false;
+
+  std::atomic<bool> stop_{false}, failed_{false};
+  std::mutex errorMutex_;
+  std::string firstError_;
+};
+
+GraphRunner::GraphRunner(const GraphSpec& graph) : impl_(std::make_unique<Impl>(graph)) {}
+GraphRunner::~GraphRunner() = default;
+
+void GraphRunner::observeInput(const std::string& node, const std::string& tag, Observer observer) {
+  impl_->observeInput(node, tag, std::move(observer));
+}
+
+RunResult GraphRunner::run() { return impl_->run(); }
+
+void GraphRunner::requestStop() noexcept { impl_->requestStop(); }
+
+}  // namespace dde
