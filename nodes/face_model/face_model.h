@@ -125,6 +125,14 @@ class FaceModel {
 
  private:
   friend class FaceModelIo;
+  friend class LandmarkEvaluator;
+  // Derived data for the landmark evaluator, recomputed after build() and load().
+  void prepareLandmarkData();
+  // Sets contourFractions_ from the frontal neutral's silhouette (build time).
+  void measureContourFractions();
+  static std::string identityFileName(int index);
+  void checkSizes(const Eigen::VectorXd& u, const Eigen::VectorXd& e) const;
+
   Eigen::Matrix3Xf neutral_;
   Eigen::Matrix3Xi triangles_;
   Eigen::MatrixXf identityBasis_;
@@ -135,6 +143,17 @@ class FaceModel {
   std::array<double, kContourLandmarkCount> contourFractions_{};
   std::vector<int> mirrorVertex_;
   std::vector<double> landmarkVarianceExplained_;
+
+  // Vertices landmarks can use (internal ones and every contour candidate), their slot, and
+  // the linearised area-weighted normals there: neutral (3 x C), per identity mode and per
+  // expression (3C x N and 3C x 53 deltas). See landmarks.h on linearised normals.
+  std::vector<int> landmarkSlotVertices_;
+  std::vector<int> slotOfVertex_;
+  Eigen::MatrixXd slotIdentityDeltas_;    // 3C x N
+  Eigen::MatrixXd slotExpressionDeltas_;  // 3C x 53
+  Eigen::Matrix3Xd slotNeutralNormals_;
+  Eigen::MatrixXd slotIdentityNormalDeltas_;
+  Eigen::MatrixXd slotExpressionNormalDeltas_;
 };
 
 }  // namespace dde::face

@@ -101,27 +101,28 @@ class LandmarkEvaluator {
   // Model-space landmark positions B(u)·e (3 x 68) for given bindings.
   Eigen::Matrix3Xd modelPoints(const Eigen::VectorXd& e, const LandmarkBindings& bindings) const;
 
+  // The projected silhouette curve: per contour line (in line order) the image point of its
+  // chosen vertex, which is written to chosenVertices. For drawing and for the model build.
+  Eigen::Matrix2Xd silhouetteCurve(const Eigen::VectorXd& e, const RigidPose& pose,
+                                   const Camera& camera, std::vector<int>& chosenVertices) const;
+
   // Analytic Jacobians of the projected landmarks with the bindings held fixed.
   LandmarkJacobians jacobians(const Eigen::VectorXd& e, const RigidPose& pose,
                               const Camera& camera, const LandmarkBindings& bindings,
                               bool withIdentity = true) const;
 
  private:
-  struct CachedVertex;
-  Eigen::Vector3d point(int vertex, const Eigen::VectorXd& e) const;
+  // Model-space position B(u)·e of a vertex, and its expression and identity delta blocks
+  // (3 x 53, 3 x N), from the cache when the vertex is cached.
+  Eigen::Vector3d vertexPosition(int vertex, const Eigen::VectorXd& e) const;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> expressionBlock(int vertex) const;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> identityBlock(int vertex) const;
+  Eigen::Vector3d bindingPoint(const LandmarkBinding& binding, const Eigen::VectorXd& e) const;
 
   const FaceModel* model_;
   Eigen::VectorXd identity_;
-  // Vertices the landmarks can use (internal + contour candidates), compacted.
-  std::vector<int> slotOfVertex_;        // vertex -> slot, -1 when not cached
-  std::vector<int> cachedVertices_;      // slot -> vertex
-  Eigen::Matrix3Xd identityPositions_;   // slot -> neutral + I·u
-  Eigen::MatrixXd expressionRows_;       // (3·slots) x 53, expression deltas
-  Eigen::Matrix3Xd identityNormals_;     // slot -> linearised normal of neutral + I·u
-  Eigen::MatrixXd expressionNormalRows_; // (3·slots) x 53, normal deltas per expression
-  Eigen::MatrixXd identityNormalRows_;   // (3·slots) x N, normal deltas per identity mode
-  Eigen::Matrix3Xd neutralNormals_;      // slot -> normal of the mean neutral
-  std::vector<std::vector<int>> lineSlots_;  // per contour line, slots of its vertices
+  Eigen::Matrix3Xd slotPositions_;  // neutral + I·u at the model's landmark slots
+  Eigen::Matrix3Xd slotNormals_;    // linearised raw normal of neutral + I·u there
 };
 
 }  // namespace dde::face

@@ -1,0 +1,306 @@
+#include "nodes/face_model/face_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdint>
+#include <cstdlib>
+#include <limits>
+#include <unordered_map>
+
+#include "framework/paths.h"
+#include "nodes/face_model/contour.h"
+#include "nodes/face_model/ict_folder.h"
+#include "nodes/face_model/landmarks.h"
+
+namespace dde::face {
+
+std::filesystem::path defaultModelPath() {
+  if (const char* fromEnv = std::getenv("DDE_FACE_MODEL"); fromEnv && *fromEnv) return fromEnv;
+  return DDE_FACE_MODEL_DEFAULT_PATH;
+}
+
+std::filesystem::path defaultIctFolder() { return dde::dataDir() / "ict-face-model"; }
+
+int FaceModel::expressionIndex(const std::string& name) const {
+  const auto it = std::find(expressionNames_.begin(), expressionNames_.end(), name);
+  return it == expressionNames_.end() ? -1 : static_cast<int>(it - expressionNames_.begin());
+}
+
+namespace {
+
+// ICT space -> model space: 180° about x (see face_model.h, "Coordinates").
+Eigen::Matrix3Xd toModelSpace(const Eigen::Matrix3Xd& ict) {
+  Eigen::Matrix3Xd model = ict;
+  model.row(1) *= -1.0;
+  model.row(2) *= -1.0;
+  return model;
+}
+
+// Area-weighted (unnormalised) vertex normals: the sum of the incident triangles' cross
+// products.
+Eigen::Matrix3Xd rawNormals(const Eigen::Matrix3Xd& vertices, const Eigen::Matrix3Xi& triangles) {
+  Eigen::Matrix3Xd normals = Eigen::Matrix3Xd::Zero(3, vertices.cols());
+  for (Eigen::Index t = 0; t < triangles.cols(); ++t) {
+    const Eigen::Vector3d a = vertices.col(triangles(0, t)), b = vertices.col(triangles(1, t)),
+                          c = vertices.col(triangles(2, t));
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    for (int k = 0; k < 3; ++k) normals.col(triangles(k, t)) += n;
+  }
+  return normals;
+}
+
+// For each vertex the vertex nearest to its mirror image (x -> -x), found on a grid.
+std::vector<int> mirrorMap(const Eigen::Matrix3Xd& vertices) {
+  constexpr double cell = 0.5;  // cm; ICT's face vertices are 0.2-1 cm apart
+  auto key = [&](const Eigen::Vector3d& p, int dx, int dy, int dz) {
+    const auto q = [&](double v, int d) { return static_cast<std::int64_t>(std::floor(v / cell)) + d; };
+    return (q(p.x(), dx) * 73856093) ^ (q(p.y(), dy) * 19349663) ^ (q(p.z(), dz) * 83492791);
+  };
+  std::unordered_multimap<std::int64_t, int> grid;
+  for (Eigen::Index v = 0; v < vertices.cols(); ++v) grid.emplace(key(vertices.col(v), 0, 0, 0), v);
+  std::vector<int> mirror(vertices.cols());
+  for (Eigen::Index v = 0; v < vertices.cols(); ++v) {
+    Eigen::Vector3d target = vertices.col(v);
+    target.x() = -target.x();
+    int best = static_cast<int>(v);
+    double bestDistance = std::numeric_limits<double>::infinity();
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto [first, last] = grid.equal_range(key(target, dx, dy, dz));
+          for (auto it = first; it != last; ++it) {
+            const double d = (vertices.col(it->second) - target).squaredNorm();
+            if (d < bestDistance) bestDistance = d, best = it->second;
+          }
+        }
+    mirror[v] = best;
+  }
+  return mirror;
+}
+
+}  // namespace
+
+FaceModel FaceModel::build(const std::filesystem::path& ictFolder, int identityCount,
+                           const Progress& progress) {
+  using namespace ict;
+  if (identityCount < 1 || identityCount > kMaxIdentityCount)
+    throw ModelError("the identity count must be between 1 and " +
+                     std::to_string(kMaxIdentityCount) + ", not " + std::to_string(identityCount) + ".");
+  if (!std::filesystem::is_directory(ictFolder))
+    throw ModelError("ICT-FaceKit folder '" + ictFolder.string() + "' does not exist.");
+  const VertexIndices indices = readVertexIndices(ictFolder / "vertex_indices.json");
+  if (static_cast<int>(indices.expressions.size()) != kExpressionCount)
+    throw ModelError("'" + (ictFolder / "vertex_indices.json").string() + "' lists " +
+                     std::to_string(indices.expressions.size()) + " expressions, expected " +
+                     std::to_string(kExpressionCount) + ".");
+  if (static_cast<int>(indices.landmarkVertices.size()) != kLandmarkCount)
+    throw ModelError("'" + (ictFolder / "vertex_indices.json").string() + "' lists " +
+                     std::to_string(indices.landmarkVertices.size()) + " landmark vertices, expected 68.");
+
+  // Every identity file is read (for the variance figure); the first identityCount are kept.
+  int availableIdentities = 0;
+  while (availableIdentities < kMaxIdentityCount &&
+         std::filesystem::exists(ictFolder / identityFileName(availableIdentities)))
+    ++availableIdentities;
+  if (availableIdentities < identityCount)
+    throw ModelError("ICT-FaceKit folder '" + ictFolder.string() + "' has " +
+                     std::to_string(availableIdentities) + " identity files, " +
+                     std::to_string(identityCount) + " asked for.");
+  const int total = 1 + kExpressionCount + availableIdentities;
+  int done = 0;
+  auto step = [&] {
+    if (progress) progress(++done, total);
+  };
+
+  FaceModel model;
+  const ObjGeometry neutral = readObj(ictFolder / "generic_neutral_mesh.obj", kFaceVertexCount, kFacePolygonCount);
+  step();
+  model.neutral_ = toModelSpace(neutral.vertices).cast<float>();
+  std::vector<Eigen::Vector3i> triangles;
+  for (const auto& polygon : neutral.polygons) {
+    for (int v : polygon)
+      if (v < 0 || v >= kFaceVertexCount)
+        throw ModelError("'" + (ictFolder / "generic_neutral_mesh.obj").string() +
+                         "': a face-area polygon uses vertex " + std::to_string(v) +
+                         " outside the face area.");
+    for (std::size_t k = 1; k + 1 < polygon.size(); ++k)  // fan split; ICT's quads are convex
+      triangles.emplace_back(polygon[0], polygon[k], polygon[k + 1]);
+  }
+  model.triangles_.resize(3, static_cast<Eigen::Index>(triangles.size()));
+  for (std::size_t t = 0; t < triangles.size(); ++t) model.triangles_.col(t) = triangles[t];
+
+  const Eigen::Matrix3Xd neutralModel = toModelSpace(neutral.vertices);
+  auto readDelta = [&](const std::string& fileName) {
+    const auto file = ictFolder / fileName;
+    const ObjGeometry shape = readObj(file, kFaceVertexCount, 0);
+    if (shape.totalVertexCount != neutral.totalVertexCount)
+      throw ModelError("OBJ file '" + file.string() + "' has " + std::to_string(shape.totalVertexCount) +
+                       " vertices, but the neutral mesh has " + std::to_string(neutral.totalVertexCount) + ".");
+    step();
+    const Eigen::Matrix3Xd delta = toModelSpace(shape.vertices) - neutralModel;
+    return Eigen::VectorXd(delta.reshaped());
+  };
+
+  model.expressionNames_ = indices.expressions;
+  model.expressionBasis_.resize(3 * kFaceVertexCount, kExpressionCount);
+  for (int j = 0; j < kExpressionCount; ++j)
+    model.expressionBasis_.col(j) = readDelta(indices.expressions[j] + ".obj").cast<float>();
+
+  for (int k = 0; k < kLandmarkCount; ++k) {
+    const int v = indices.landmarkVertices[k];
+    if (v < 0 || v >= kNarrowFaceVertexCount)
+      throw ModelError("'" + (ictFolder / "vertex_indices.json").string() + "': landmark vertex " +
+                       std::to_string(v) + " is outside the narrow face area.");
+    model.landmarkVertices_[k] = v;
+  }
+
+  model.identityBasis_.resize(3 * kFaceVertexCount, identityCount);
+  std::vector<double> landmarkVariance;
+  for (int i = 0; i < availableIdentities; ++i) {
+    const Eigen::VectorXd delta = readDelta(identityFileName(i));
+    if (i < identityCount) model.identityBasis_.col(i) = delta.cast<float>();
+    // u_i ~ N(0,1): mode i adds |I_i|² (restricted to the landmarks) to the total variance.
+    double variance = 0;
+    for (int v : model.landmarkVertices_) variance += delta.segment<3>(3 * v).squaredNorm();
+    landmarkVariance.push_back(variance);
+  }
+  double totalVariance = 0;
+  for (double v : landmarkVariance) totalVariance += v;
+  double cumulative = 0;
+  for (double v : landmarkVariance)
+    model.landmarkVarianceExplained_.push_back((cumulative += v) / totalVariance);
+
+  // Normals point out of the face: flip the winding if ICT's points inwards.
+  Eigen::Matrix3Xd normals = model.vertexNormals(neutralModel);
+  if (normals(2, model.landmarkVertices_[30]) > 0) {  // nose tip must face the camera (-z)
+    model.triangles_.row(1).swap(model.triangles_.row(2));
+    normals = -normals;
+  }
+  model.mirrorVertex_ = mirrorMap(neutralModel);
+  model.contourLines_ = contour::buildLines(neutralModel, normals, model.landmarkVertices_,
+                                            model.mirrorVertex_, kNarrowFaceVertexCount);
+  for (std::size_t l = 0; l < model.contourLines_.size(); ++l)
+    if (model.contourLines_[l].vertices.empty())
+      throw ModelError("ICT-FaceKit folder '" + ictFolder.string() + "': contour line " +
+                       std::to_string(l) + " found no candidate vertices (unexpected topology).");
+  model.prepareLandmarkData();
+  model.measureContourFractions();
+  return model;
+}
+
+std::string FaceModel::identityFileName(int index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "identity%03d.obj", index);
+  return name;
+}
+
+void FaceModel::measureContourFractions() {
+  // Frontal neutral at a typical webcam distance; landmark k's fraction is where the
+  // silhouette passes its line, symmetrised between the two sides.
+  LandmarkEvaluator evaluator(*this);
+  RigidPose frontal;
+  Camera camera;
+  std::vector<int> chosen;
+  const Eigen::Matrix2Xd curve = evaluator.silhouetteCurve({}, frontal, camera, chosen);
+  const std::vector<double> arc = contour::arcFractions(curve);
+  std::array<double, kContourLandmarkCount> measured{};
+  for (int k = 0; k < kContourLandmarkCount; ++k) measured[k] = arc[contour::lineOfLandmark(k)];
+  for (int k = 0; k < kContourLandmarkCount; ++k)
+    contourFractions_[k] = 0.5 * (measured[k] + 1.0 - measured[kContourLandmarkCount - 1 - k]);
+  std::sort(contourFractions_.begin(), contourFractions_.end());
+}
+
+void FaceModel::prepareLandmarkData() {
+  const int vertexCount = this->vertexCount();
+  slotOfVertex_.assign(vertexCount, -1);
+  landmarkSlotVertices_.clear();
+  auto addVertex = [&](int v) {
+    if (slotOfVertex_[v] >= 0) return;
+    slotOfVertex_[v] = static_cast<int>(landmarkSlotVertices_.size());
+    landmarkSlotVertices_.push_back(v);
+  };
+  for (int v : landmarkVertices_) addVertex(v);
+  for (const auto& line : contourLines_)
+    for (int v : line.vertices) addVertex(v);
+
+  const int slots = static_cast<int>(landmarkSlotVertices_.size());
+  slotIdentityDeltas_.resize(3 * slots, identityCount());
+  slotExpressionDeltas_.resize(3 * slots, kExpressionCount);
+  for (int s = 0; s < slots; ++s) {
+    const int v = landmarkSlotVertices_[s];
+    slotIdentityDeltas_.middleRows<3>(3 * s) = identityBasis_.middleRows<3>(3 * v).cast<double>();
+    slotExpressionDeltas_.middleRows<3>(3 * s) = expressionBasis_.middleRows<3>(3 * v).cast<double>();
+  }
+
+  // Incident triangles of each slot vertex.
+  std::vector<std::vector<int>> incident(slots);
+  for (Eigen::Index t = 0; t < triangles_.cols(); ++t)
+    for (int k = 0; k < 3; ++k)
+      if (const int slot = slotOfVertex_[triangles_(k, t)]; slot >= 0) incident[slot].push_back(static_cast<int>(t));
+
+  // Raw normal of each slot vertex for positions neutral + delta (delta: one basis column).
+  const Eigen::MatrixXd neutralPositions = neutral_.cast<double>();
+  auto slotNormals = [&](const float* delta) {
+    Eigen::Matrix3Xd normals(3, slots);
+    auto position = [&](int v) {
+      Eigen::Vector3d p = neutralPositions.col(v);
+      if (delta) p += Eigen::Vector3f(delta[3 * v], delta[3 * v + 1], delta[3 * v + 2]).cast<double>();
+      return p;
+    };
+    for (int s = 0; s < slots; ++s) {
+      Eigen::Vector3d n = Eigen::Vector3d::Zero();
+      for (int t : incident[s]) {
+        const Eigen::Vector3d a = position(triangles_(0, t));
+        n += (position(triangles_(1, t)) - a).cross(position(triangles_(2, t)) - a);
+      }
+      normals.col(s) = n;
+    }
+    return normals;
+  };
+  slotNeutralNormals_ = slotNormals(nullptr);
+  slotIdentityNormalDeltas_.resize(3 * slots, identityCount());
+  for (int i = 0; i < identityCount(); ++i)
+    slotIdentityNormalDeltas_.col(i) = (slotNormals(identityBasis_.col(i).data()) - slotNeutralNormals_).reshaped();
+  slotExpressionNormalDeltas_.resize(3 * slots, kExpressionCount);
+  for (int j = 0; j < kExpressionCount; ++j)
+    slotExpressionNormalDeltas_.col(j) = (slotNormals(expressionBasis_.col(j).data()) - slotNeutralNormals_).reshaped();
+}
+
+void FaceModel::checkSizes(const Eigen::VectorXd& u, const Eigen::VectorXd& e) const {
+  if (u.size() != 0 && u.size() != identityCount())
+    throw std::invalid_argument("identity vector has " + std::to_string(u.size()) +
+                                " entries, the face model " + std::to_string(identityCount()) + ".");
+  if (e.size() != 0 && e.size() != kExpressionCount)
+    throw std::invalid_argument("expression vector has " + std::to_string(e.size()) +
+                                " entries, expected 53.");
+}
+
+Eigen::Vector3d FaceModel::vertex(int index, const Eigen::VectorXd& u, const Eigen::VectorXd& e) const {
+  checkSizes(u, e);
+  if (index < 0 || index >= vertexCount())
+    throw std::out_of_range("vertex index " + std::to_string(index) + " is outside the face model.");
+  Eigen::Vector3d p = neutral_.col(index).cast<double>();
+  if (u.size() > 0) p += identityBasis_.middleRows<3>(3 * index).cast<double>() * u;
+  if (e.size() > 0) p += expressionBasis_.middleRows<3>(3 * index).cast<double>() * e;
+  return p;
+}
+
+Eigen::Matrix3Xd FaceModel::mesh(const Eigen::VectorXd& u, const Eigen::VectorXd& e) const {
+  checkSizes(u, e);
+  Eigen::VectorXf flat = neutral_.reshaped();
+  if (u.size() > 0) flat.noalias() += identityBasis_ * u.cast<float>();
+  if (e.size() > 0) flat.noalias() += expressionBasis_ * e.cast<float>();
+  return flat.cast<double>().reshaped(3, vertexCount());
+}
+
+Eigen::Matrix3Xd FaceModel::vertexNormals(const Eigen::Matrix3Xd& vertices) const {
+  Eigen::Matrix3Xd normals = rawNormals(vertices, triangles_);
+  for (Eigen::Index v = 0; v < normals.cols(); ++v) {
+    const double length = normals.col(v).norm();
+    if (length > 0) normals.col(v) /= length;
+  }
+  return normals;
+}
+
+}  // namespace dde::face
