@@ -55,7 +55,8 @@ struct ScopeEntry {
 struct PendingParam {
   std::string node, param, value;  // full node name
   bool valueIsList = false;        // a YAML sequence or map where a scalar belongs
-  SourceLocation where;
+  SourceLocation where;            // of the value
+  SourceLocation keyWhere;         // of the parameter's name
 };
 
 struct PendingEdge {
@@ -216,8 +217,8 @@ class GraphLoader {
               continue;
             }
             pendingParams_.push_back({fullName + "/" + key.substr(0, dot), key.substr(dot + 1),
-                                      it->second.IsScalar() ? it->second.Scalar() : "",
-                                      !it->second.IsScalar(), at(fileName, it->second)});
+                                      it->second.IsScalar() ? it->second.Scalar() : "", !it->second.IsScalar(),
+                                      at(fileName, it->second), at(fileName, it->first, static_cast<int>(dot) + 1)});
           }
         }
       }
@@ -273,9 +274,7 @@ class GraphLoader {
         for (auto it = params.begin(); it != params.end(); ++it)
           pendingParams_.push_back({fullName, it->first.as<std::string>(),
                                     it->second.IsScalar() ? it->second.Scalar() : "", !it->second.IsScalar(),
-                                    at(fileName, it->second)});
-        for (auto it = params.begin(); it != params.end(); ++it)
-          paramKeyWhere_[fullName + "." + it->first.as<std::string>()] = at(fileName, it->first);
+                                    at(fileName, it->second), at(fileName, it->first)});
       }
     }
     failedNames_.erase(fullName);
@@ -334,6 +333,9 @@ class GraphLoader {
         for (const auto& [tag, inner] : entry.interface.inputs) tags.push_back(tag);
         if (auto port = entry.interface.inputs.find(ref.port); port != entry.interface.inputs.end())
           return port->second;
+        // The edge meant one of the subgraph's inputs: do not also report them as unfed.
+        for (const auto& [tag, inner] : entry.interface.inputs)
+          for (const auto& target : inner) brokenTargets_.insert(target.node + "." + target.port);
       }
       error(portWhere,
             "subgraph '" + ref.node + "' has no " + (output ? "output" : "input") + " '" + ref.port + "'" +
@@ -447,7 +449,7 @@ class GraphLoader {
       error(where, "expected NODE.PARAM=VALUE");
       return;
     }
-    pendingParams_.push_back({text.substr(0, dot), text.substr(dot + 1, eq - dot - 1), text.substr(eq + 1), false, where});
+    pendingParams_.push_back({text.substr(0, dot), text.substr(dot + 1, eq - dot - 1), text.substr(eq + 1), false, where, where});
   }
 
   std::vector<std::string> nodeNames() const {
@@ -468,9 +470,7 @@ class GraphLoader {
       NodeSpec& node = result_.graph.nodes[index];
       const NodeContract& contract = node.type->contract;
       const ParamSpec* spec = contract.findParam(param.param);
-      SourceLocation keyWhere = param.where;
-      if (auto key = paramKeyWhere_.find(param.node + "." + param.param); key != paramKeyWhere_.end() && param.where.line > 0)
-        keyWhere = key->second;
+      const SourceLocation& keyWhere = param.keyWhere;
       if (!spec) {
         std::vector<std::string> names;
         for (const auto& p : contract.params()) names.push_back(p.name);
@@ -663,7 +663,6 @@ class GraphLoader {
   std::vector<std::string> includeStack_;
   std::vector<PendingParam> pendingParams_;
   std::vector<PendingEdge> pendingEdges_;
-  std::map<std::string, SourceLocation> paramKeyWhere_;
   std::map<int, std::map<std::string, ParamValue>> values_;
   std::set<std::string> failedNames_;
   std::set<std::string> brokenTargets_;  // inputs of edges that were reported as wrong

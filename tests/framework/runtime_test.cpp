@@ -1,0 +1,340 @@
+// The runtime on real graphs: ordering, joins, back edges, async nodes, errors, stopping,
+// statistics and a long run without leaks. No tight timing: the machine may be loaded.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "framework/runtime.h"
+#include "tests/framework/test_helpers.h"
+#include "tests/framework/test_nodes.h"
+
+namespace dde {
+namespace {
+
+using test::TempDir;
+
+GraphSpec mustLoad(const std::filesystem::path& file, const std::vector<std::string>& overrides = {}) {
+  auto loaded = loadGraph(file, overrides);
+  std::string errors;
+  for (const auto& e : loaded.errors) errors += e.format() + "\n";
+  EXPECT_TRUE(loaded.ok()) << errors;
+  return std::move(loaded.graph);
+}
+
+const NodeStats& statsOf(const RunResult& result, const std::string& name) {
+  for (const auto& s : result.stats)
+    if (s.name == name) return s;
+  throw std::invalid_argument("no stats for " + name);
+}
+
+// Records what one input of one node received.
+struct Recorder {
+  std::mutex mutex;
+  std::vector<Packet> packets;
+  GraphRunner::Observer observer() {
+    return [this](const Packet& p) {
+      std::lock_guard lock(mutex);
+      packets.push_back(p);
+    };
+  }
+  std::vector<std::int64_t> ints() {
+    std::vector<std::int64_t> out;
+    for (const auto& p : packets)
+      if (!p.empty()) out.push_back(p.get<std::int64_t>());
+    return out;
+  }
+};
+
+TEST(Runtime, ExampleGraphRunsToTheEnd) {
+  // Unthrottled and with a quick learner, so the test takes little time.
+  const GraphSpec graph = mustLoad("graphs/example.yaml", {"source.rate=0", "learn.delay_ms=2", "print.every=1000"});
+  GraphRunner runner(graph);
+  Recorder atCount;
+  runner.observeInput("count", "IN", atCount.observer());
+  const RunResult result = runner.run();
+  ASSERT_TRUE(result.ok) << result.error;
+  EXPECT_EQ(result.frames, 200);
+  std::vector<std::int64_t> expected;
+  for (std::int64_t i = 0; i < 200; ++i) expected.push_back(i + 1000 + 1000000);
+  EXPECT_EQ(atCount.ints(), expected);  // both stages applied, in order
+  EXPECT_EQ(statsOf(result, "count").packetsIn, 200);
+  EXPECT_EQ(statsOf(result, "stage1/work").packetsOut, 200);
+}
+
+TEST(Runtime, SerialSinkSeesTimestampsInOrderAfterParallelWork) {
+  TempDir dir;
+  const auto file = dir.write("g.yaml",
+                              "max_in_flight: 16\n"
+                              "nodes:\n"
+                              "  - {name: source, type: Counter, params: {count: 300}}\n"
+                              "  - {name: work, type: Sleep, concurrency: 8, params: {delay_ms: 0.1, jitter_ms: 2}}\n"
+                              "  - {name: sink, type: Count, params: {expect: 300, print: false}}\n"
+                              "edges:\n"
+                              "  - source.OUT -> work.IN\n"
+                              "  - work.OUT -> sink.IN\n");
+  const GraphSpec graph = mustLoad(file);
+  GraphRunner runner(graph);
+  Recorder atSink;
+  runner.observeInput("sink", "IN", atSink.observer());
+  const RunResult result = runner.run();
+  ASSERT_TRUE(result.ok) << result.error;
+  ASSERT_EQ(atSink.packets.size(), 300u);
+  for (std::size_t i = 0; i < atSink.packets.size(); ++i) {
+    EXPECT_EQ(atSink.packets[i].timestamp(), static_cast<Timestamp>(i));
+    EXPECT_EQ(atSink.packets[i].get<std::int64_t>(), static_cast<std::int64_t>(i));
+  }
+}
+
+TEST(Runtime, InputsFromTwoNodesAreJoinedByTimestamp) {
+  TempDir dir;
+  const auto file = dir.write("g.yaml",
+                              "max_in_flight: 8\n"
+                              "nodes:\n"
+                              "  - {name: source, type: Counter, params: {count: 200}}\n"
+                              "  - {name: slow, type: Sleep, concurrency: 4, params: {delay_ms: 0, jitter_ms: 1}}\n"
+                              "  - {name: plus, type: Add, params: {amount: 100}}\n"
+                              "  - {name: sum, type: TestSum}\n"
+                              "  - {name: sink, type: Count, params: {expect: 200, print: false}}\n"
+                              "edges:\n"
+                              "  - source.OUT -> slow.IN\n"
+                              "  - source.OUT -> plus.IN\n"
+                              "  - slow.OUT -> sum.A\n"
+                              "  - plus.OUT -> sum.B\n"
+                              "  - sum.OUT -> sink.IN\n");
+  const GraphSpec graph = mustLoad(file);
+  GraphRunner runner(graph);
+  Recorder atSink;
+  runner.observeInput("sink", "IN", atSink.observer());
+  const RunResult result = runner.run();
+  ASSERT_TRUE(result.ok) << result.error;
+  std::vector<std::int64_t> expected;
+  for (std::int64_t i = 0; i < 200; ++i) expected.push_back(2 * i + 100);
+  EXPECT_EQ(atSink.ints(), expected);
+}
+
+TEST(Runtime, BackEdgeDeliversTheLatestValueWithoutBlocking) {
+  TempDir dir;
+  const auto file = dir.write("g.yaml",
+                              "nodes:\n"
+                              "  - {name: source, type: Counter, params: {count: 400, rate: 2000}}\n"
+                              "  - {name: fb, type: TestFeedback}\n"
+                              "  - {name: slow, type: Sleep, async: true, queue: 1, params: {delay_ms: 20}}\n"
+                              "  - {name: sink, type: Count, params: {expect: 400, print: false}}\n"
+                              "edges:\n"
+                              "  - source.OUT -> fb.IN\n"
+                              "  - fb.OUT -> sink.IN\n"
+                              "  - fb.OUT -> slow.IN\n"
+                              "  - back: slow.OUT -> fb.FEEDBACK\n");
+  const GraphSpec graph = mustLoad(file);
+  GraphRunner runner(graph);
+  Recorder frames, feedback;
+  runner.observeInput("fb", "IN", frames.observer());
+  runner.observeInput("fb", "FEEDBACK", feedback.observer());
+  const RunResult result = runner.run();
+  ASSERT_TRUE(result.ok) << result.error;
+  ASSERT_EQ(frames.packets.size(), 400u);
+  ASSERT_EQ(feedback.packets.size(), 400u);  // one read per frame, present or not
+  EXPECT_TRUE(feedback.packets.front().empty());  // nothing fed back yet at the start
+  std::set<std::int64_t> distinct;
+  Timestamp previous = -1;
+  for (std::size_t i = 0; i < feedback.packets.size(); ++i) {
+    const Packet& latest = feedback.packets[i];
+    if (latest.empty()) {
+      EXPECT_EQ(previous, -1) << "feedback disappeared at frame " << i;
+      continue;
+    }
+    // The value is the slow node's latest result: from an earlier frame, never going back.
+    EXPECT_LT(latest.timestamp(), frames.packets[i].timestamp());
+    EXPECT_GE(latest.timestamp(), previous);
+    EXPECT_EQ(latest.get<std::int64_t>(), latest.timestamp() * 2000 / 1000000);  // Counter's value at that time
+    previous = latest.timestamp();
+    distinct.insert(latest.get<std::int64_t>());
+  }
+  EXPECT_GE(distinct.size(), 2u);  // it kept updating
+  EXPECT_EQ(statsOf(result, "sink").packetsIn, 400);
+  EXPECT_GT(statsOf(result, "slow").drops, 0);
+}
+
+TEST(Runtime, SlowAsyncNodeDoesNotSlowTheMainPath) {
+  TempDir dir;
+  // 200 frames into a 50 ms async node: 10 s if it were in the way.
+  const auto file = dir.write("g.yaml",
+                              "nodes:\n"
+                              "  - {name: source, type: Counter, params: {count: 200}}\n"
+                              "  - {name: relay, type: PassThrough}\n"
+                              "  - {name: slow, type: Sleep, async: true, queue: 2, params: {delay_ms: 50}}\n"
+                              "  - {name: sink, type: Count, params: {expect: 200, print: false}}\n"
+                              "edges:\n"
+                              "  - source.OUT -> relay.IN\n"
+                              "  - relay.OUT -> sink.IN\n"
+                              "  - relay.OUT -> slow.IN\n");
+  const GraphSpec graph = mustLoad(file);
+  GraphRunner runner(graph);
+  std::atomic<std::chrono::steady_clock::rep> lastAtSink{0};
+  const auto start = std::chrono::steady_clock::now();
+  runner.observeInput("sink", "IN", [&](const Packet&) {
+    lastAtSink = (std::chrono::steady_clock::now() - start).count();
+  });
+  const RunResult result = runner.run();
+  ASSERT_TRUE(result.ok) << result.error;
+  const double mainPathSeconds = std::chrono::duration<double>(std::chrono::steady_clock::duration(lastAtSink.load())).count();
+  EXPECT_LT(mainPathSeconds, 2.5);     // vs 10 s if the main path waited for the slow node
+  EXPECT_LT(result.seconds, 5.0);      // the whole run, including draining the slow node's queue
+  const NodeStats& slow = statsOf(result, "slow");
+  EXPECT_LT(slow.calls, 100);
+  EXPECT_EQ(slow.calls + slow.drops, 200);  // every frame either processed or dropped
+  EXPECT_EQ(statsOf(result, "sink").packetsIn, 200);
+}
+
+TEST(Runtime, ANodeThatThrowsStopsTheGraphWithAMessageNamingIt) {
+  TempDir dir;
+  test::closeProbeCount() = 0;
+  const auto file = dir.write("g.yaml",
+                              "nodes:\n"
+                              "  - {name: source, type: Counter, params: {count: 0}}\n"  // endless
+                              "  - {name: broken, type: FailAfter, params: {after: 50}}\n"
+                              "  - {name: sink, type: TestCloseProbe}\n"
+                              "edges:\n"
+                              "  - source.OUT -> broken.IN\n"
+                              "  - broken.OUT -> sink.IN\n");
+  const GraphSpec graph = mustLoad(file);
+  GraphRunner runner(graph);
+  const RunResult result = runner.run();
+  EXPECT_FALSE(result.ok);
+  EXPECT_EQ(result.error, "node 'broken' (FailAfter) failed in process: failing on purpose after 50 packets");
+  EXPECT_LE(statsOf(result, "sink").packetsIn, 50);
+  EXPECT_EQ(test::closeProbeCount(), 1);  // closed even though the run failed
+}
+
+TEST(Runtime, ErrorsInOpenAndCloseAreReportedToo) {
+  TempDir dir;
+  for (const std::string phase : {"open", "close"}) {
+    test::closeProbeCount() = 0;
+    const auto file = dir.write("g.yaml",
+                                "nodes:\n"
+                                "  - {name: source, type: Counter, params: {count: 5}}\n"
+                                "  - {name: sink, type: TestCloseProbe}\n"
+                                "  - {name: broken, type: FailAfter, params: {after: 1, phase: " + phase + "}}\n"
+                                "edges:\n"
+                                "  - source.OUT -> broken.IN\n"
+                                "  - source.OUT -> sink.IN\n");
+    const GraphSpec graph = mustLoad(file);
+    GraphRunner runner(graph);
+    const RunResult result = runner.run();
+    EXPECT_FALSE(result.ok) << phase;
+    EXPECT_EQ(result.error, "node 'broken' (FailAfter) failed in " + phase + ": failing on purpose in " + phase);
+    EXPECT_EQ(test::closeProbeCount(), phase == "close" ? 1 : 0) << "a node opened is closed, one never opened is not";
+  }
+}
+
+TEST(Runtime, SourceBugsAndWrongTypesStopTheRun) {
+  TempDir dir;
+  const auto stuck = dir.write("stuck.yaml",
+                               "nodes:\n  - {name: clock, type: TestStuckClock}\n  - {name: sink, type: Count, params: {print: false}}\n"
+                               "edges:\n  - clock.OUT -> sink.IN\n");
+  const GraphSpec stuckGraph = mustLoad(stuck);
+  GraphRunner stuckRunner(stuckGraph);
+  const RunResult stuckResult = stuckRunner.run();
+  EXPECT_FALSE(stuckResult.ok);
+  EXPECT_EQ(stuckResult.error, "node 'clock' (TestStuckClock) failed in process: timestamps must increase, got 1 after 1");
+
+  const auto wrong = dir.write("wrong.yaml",
+                               "nodes:\n  - {name: source, type: Counter}\n  - {name: liar, type: TestWrongType}\n"
+                               "  - {name: sink, type: Count, params: {print: false}}\n"
+                               "edges:\n  - source.OUT -> liar.IN\n  - liar.OUT -> sink.IN\n");
+  const GraphSpec wrongGraph = mustLoad(wrong);
+  GraphRunner wrongRunner(wrongGraph);
+  const RunResult wrongResult = wrongRunner.run();
+  EXPECT_FALSE(wrongResult.ok);
+  EXPECT_EQ(wrongResult.error, "node 'liar' (TestWrongType) failed in process: node 'liar' emits String on OUT, declared as Int");
+}
+
+TEST(Runtime, RequestStopEndsAnEndlessRunCleanly) {
+  TempDir dir;
+  test::closeProbeCount() = 0;
+  const auto file = dir.write("g.yaml",
+                              "nodes:\n"
+                              "  - {name: source, type: Counter, params: {count: 0, rate: 1000}}\n"
+                              "  - {name: slow, type: Sleep, async: true, params: {delay_ms: 5}}\n"
+                              "  - {name: sink, type: TestCloseProbe}\n"
+                              "edges:\n"
+                              "  - source.OUT -> sink.IN\n"
+                              "  - source.OUT -> slow.IN\n");
+  const GraphSpec graph = mustLoad(file);
+  GraphRunner runner(graph);
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    runner.requestStop();
+  });
+  const RunResult result = runner.run();
+  stopper.join();
+  EXPECT_TRUE(result.ok) << result.error;
+  EXPECT_TRUE(result.stopped);
+  EXPECT_GT(result.frames, 0);
+  EXPECT_EQ(statsOf(result, "sink").packetsIn, result.frames);  // frames in flight completed
+  EXPECT_EQ(test::closeProbeCount(), 1);
+}
+
+TEST(Runtime, StatisticsCountPacketsAndTimeProcess) {
+  TempDir dir;
+  const auto file = dir.write("g.yaml",
+                              "nodes:\n"
+                              "  - {name: source, type: Counter, params: {count: 40}}\n"
+                              "  - {name: work, type: Sleep, params: {delay_ms: 2}}\n"
+                              "  - {name: sink, type: Count, params: {print: false}}\n"
+                              "edges:\n"
+                              "  - source.OUT -> work.IN\n"
+                              "  - work.OUT -> sink.IN\n");
+  const GraphSpec graph = mustLoad(file);
+  GraphRunner runner(graph);
+  const RunResult result = runner.run();
+  ASSERT_TRUE(result.ok) << result.error;
+  const NodeStats& work = statsOf(result, "work");
+  EXPECT_EQ(work.type, "Sleep");
+  EXPECT_EQ(work.packetsIn, 40);
+  EXPECT_EQ(work.packetsOut, 40);
+  EXPECT_EQ(work.calls, 40);
+  EXPECT_EQ(work.drops, 0);
+  EXPECT_GE(work.p50Ms, 1.9);  // sleeps at least 2 ms (bucket resolution 1/64)
+  EXPECT_GE(work.p99Ms, work.p50Ms);
+  EXPECT_EQ(statsOf(result, "source").packetsOut, 40);
+  const std::string table = formatStats(result.stats);
+  EXPECT_NE(table.find("p50 ms"), std::string::npos);
+  EXPECT_NE(table.find("work"), std::string::npos);
+}
+
+TEST(Runtime, OneHundredThousandPacketsThroughFiveNodesLeaveNothingBehind) {
+  TempDir dir;
+  const auto file = dir.write("g.yaml",
+                              "max_in_flight: 16\n"
+                              "nodes:\n"
+                              "  - {name: source, type: Counter, params: {count: 100000}}\n"
+                              "  - {name: a, type: Add, params: {amount: 1}}\n"
+                              "  - {name: b, type: Add, params: {amount: 2}}\n"
+                              "  - {name: relay, type: PassThrough}\n"
+                              "  - {name: sink, type: Count, params: {expect: 100000, print: false}}\n"
+                              "edges:\n"
+                              "  - source.OUT -> a.IN\n"
+                              "  - a.OUT -> b.IN\n"
+                              "  - b.OUT -> relay.IN\n"
+                              "  - relay.OUT -> sink.IN\n");
+  const std::int64_t before = Packet::liveCount();
+  {
+    const GraphSpec graph = mustLoad(file);
+    GraphRunner runner(graph);
+    std::int64_t sum = 0;
+    runner.observeInput("sink", "IN", [&](const Packet& p) { sum += p.get<std::int64_t>(); });
+    const RunResult result = runner.run();
+    ASSERT_TRUE(result.ok) << result.error;
+    EXPECT_EQ(result.frames, 100000);
+    EXPECT_EQ(sum, 99999LL * 100000 / 2 + 3LL * 100000);
+    EXPECT_EQ(statsOf(result, "relay").packetsOut, 100000);
+  }
+  EXPECT_EQ(Packet::liveCount(), before);  // every payload freed (ASan's leak check covers the rest)
+}
+
+}  // namespace
+}  // namespace dde

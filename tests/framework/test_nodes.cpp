@@ -1,0 +1,102 @@
+// Test-only node types (see test_nodes.h). Linked into the test program directly, so their
+// registrations are kept.
+#include "tests/framework/test_nodes.h"
+
+#include "framework/node.h"
+
+namespace dde::test {
+
+std::atomic<int>& closeProbeCount() {
+  static std::atomic<int> count{0};
+  return count;
+}
+
+namespace {
+
+// OUT = A + B (two main-path inputs: joined by timestamp).
+class SumNode : public Node {
+ public:
+  static void contract(NodeContract& c) {
+    c.summary("test: adds two integer streams")
+        .input<std::int64_t>("A", "first")
+        .input<std::int64_t>("B", "second")
+        .output<std::int64_t>("OUT", "A + B");
+  }
+  void process(ProcessContext& ctx) override { ctx.emit("OUT", ctx.get<std::int64_t>("A") + ctx.get<std::int64_t>("B")); }
+};
+DDE_NODE(TestSum, SumNode);
+
+// Forwards IN; reads the optional FEEDBACK (tests observe what it saw).
+class FeedbackNode : public Node {
+ public:
+  static void contract(NodeContract& c) {
+    c.summary("test: forwards IN, reads FEEDBACK")
+        .input<std::int64_t>("IN", "numbers")
+        .optionalInput<std::int64_t>("FEEDBACK", "latest feedback")
+        .output<std::int64_t>("OUT", "IN");
+  }
+  void process(ProcessContext& ctx) override { ctx.emit("OUT", ctx.get<std::int64_t>("IN")); }
+};
+DDE_NODE(TestFeedback, FeedbackNode);
+
+// Emits `count` points (i, 2i).
+class PointSourceNode : public Node {
+ public:
+  static void contract(NodeContract& c) {
+    c.summary("test: emits points").output<Point>("OUT", "points").param<std::int64_t>("count", 3, "how many");
+  }
+  void open(const NodeParams& params) override { count_ = params.get<std::int64_t>("count"); }
+  void process(ProcessContext& ctx) override {
+    if (next_ >= count_) return ctx.endOfStream();
+    ctx.setTimestamp(next_ * 10);
+    ctx.emit("OUT", Point{static_cast<int>(next_), static_cast<int>(2 * next_)});
+    ++next_;
+  }
+
+ private:
+  std::int64_t count_ = 0, next_ = 0;
+};
+DDE_NODE(TestPointSource, PointSourceNode);
+
+class PointSinkNode : public Node {
+ public:
+  static void contract(NodeContract& c) { c.summary("test: takes points").input<Point>("IN", "points"); }
+  void process(ProcessContext& ctx) override { (void)ctx.get<Point>("IN"); }
+};
+DDE_NODE(TestPointSink, PointSinkNode);
+
+// A source whose timestamps stop increasing after two packets (a bug the runtime reports).
+class StuckClockNode : public Node {
+ public:
+  static void contract(NodeContract& c) { c.summary("test: repeats a timestamp").output<std::int64_t>("OUT", "numbers"); }
+  void process(ProcessContext& ctx) override {
+    ctx.setTimestamp(next_ < 2 ? next_ : 1);
+    ctx.emit("OUT", next_++);
+  }
+
+ private:
+  std::int64_t next_ = 0;
+};
+DDE_NODE(TestStuckClock, StuckClockNode);
+
+// Declares OUT as Int but emits a String (a bug the runtime reports).
+class WrongTypeNode : public Node {
+ public:
+  static void contract(NodeContract& c) {
+    c.summary("test: emits the wrong type").input<AnyPacket>("IN", "anything").output<std::int64_t>("OUT", "claims Int");
+  }
+  void process(ProcessContext& ctx) override { ctx.emit("OUT", std::string("not a number")); }
+};
+DDE_NODE(TestWrongType, WrongTypeNode);
+
+// A sink that counts its close() calls.
+class CloseProbeNode : public Node {
+ public:
+  static void contract(NodeContract& c) { c.summary("test: counts closes").input<AnyPacket>("IN", "anything"); }
+  void process(ProcessContext&) override {}
+  void close() override { ++closeProbeCount(); }
+};
+DDE_NODE(TestCloseProbe, CloseProbeNode);
+
+}  // namespace
+}  // namespace dde::test
