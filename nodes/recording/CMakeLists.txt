@@ -1,0 +1,4 @@
+# Recorders of the tracking result.
+dde_module(recording
+  SOURCES jsonl.cpp recording_nodes.cpp
+  LINK dde_framework dde_face_model)

@@ -1,0 +1,38 @@
+// The tracker's result per frame: every tracked face with its 2D landmarks, head pose,
+// camera focal length and ARKit blendshape weights. Produced by post-processing, consumed by
+// recorders, visualisation and streaming nodes.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "framework/packet.h"
+#include "nodes/face_model/arkit.h"
+
+namespace dde::tracking {
+
+inline constexpr int kLandmarkCount = 68;
+using Landmarks2d = Eigen::Matrix<double, kLandmarkCount, 2>;  // row k = (x, y) pixels
+
+struct FaceTrack {
+  int id = 0;                        // stable while the same person stays tracked
+  Landmarks2d landmarks = Landmarks2d::Zero();
+  Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();  // model → camera
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();          // centimetres, camera space
+  double focal = 0;                  // pixels
+  std::array<double, face::kArkitCount> blendshapes{};  // order of face::arkitNames()
+  bool keyframe = false;             // chosen as a representative frame for adaptation
+};
+
+struct FaceTracks {
+  std::int64_t frame = 0;  // the source's frame index
+  double seconds = 0;      // the frame's presentation time
+  std::vector<FaceTrack> faces;  // empty when no face is tracked
+};
+
+}  // namespace dde::tracking
+
+DDE_PACKET_TYPE(dde::tracking::FaceTracks, "FaceTracks");

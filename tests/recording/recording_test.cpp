@@ -1,0 +1,115 @@
+// The JSON-lines recorder: the format parses and holds what was tracked, lines are on disk as
+// soon as the frame is processed, and a full disk is a clear error that keeps earlier frames.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "framework/testing/node_runner.h"
+#include "nodes/recording/jsonl.h"
+
+namespace dde::recording {
+namespace {
+
+namespace fs = std::filesystem;
+
+tracking::FaceTracks sampleFrame(std::int64_t index, int faces) {
+  tracking::FaceTracks tracks{index, index * 0.04, {}};
+  for (int f = 0; f < faces; ++f) {
+    tracking::FaceTrack face;
+    face.id = 7 + f;
+    for (int k = 0; k < tracking::kLandmarkCount; ++k) face.landmarks.row(k) << 100.25 + k, 50.5 - k;
+    face.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()));
+    face.translation = {1.5, -2, 55};
+    face.focal = 612.5;
+    face.blendshapes[face::kArkitCount - 1] = 0.125;  // tongueOut, the last name
+    face.blendshapes[0] = 1.0 / 3;
+    face.keyframe = f == 0;
+    tracks.faces.push_back(face);
+  }
+  return tracks;
+}
+
+std::vector<std::string> readLines(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// JSON is a subset of YAML's flow style, so yaml-cpp parses each line.
+TEST(Jsonl, ALineParsesAndHoldsEveryField) {
+  const std::string line = toJsonLine(sampleFrame(12, 2));
+  EXPECT_EQ(line.find('\n'), std::string::npos);
+  const YAML::Node frame = YAML::Load(line);
+  EXPECT_EQ(frame["frame"].as<int>(), 12);
+  EXPECT_DOUBLE_EQ(frame["time"].as<double>(), 0.48);
+  ASSERT_EQ(frame["faces"].size(), 2u);
+  const YAML::Node face = frame["faces"][0];
+  EXPECT_EQ(face["id"].as<int>(), 7);
+  ASSERT_EQ(face["landmarks"].size(), 68u);
+  EXPECT_DOUBLE_EQ(face["landmarks"][67][0].as<double>(), 167.25);
+  EXPECT_DOUBLE_EQ(face["landmarks"][67][1].as<double>(), -16.5);
+  EXPECT_NEAR(face["rotation"][0].as<double>(), std::cos(0.15), 1e-15);
+  EXPECT_NEAR(face["rotation"][2].as<double>(), std::sin(0.15), 1e-15);
+  EXPECT_DOUBLE_EQ(face["translation"][2].as<double>(), 55);
+  EXPECT_DOUBLE_EQ(face["focal"].as<double>(), 612.5);
+  ASSERT_EQ(face["blendshapes"].size(), 52u);
+  EXPECT_DOUBLE_EQ(face["blendshapes"]["eyeBlinkLeft"].as<double>(), 1.0 / 3);  // round trip
+  EXPECT_DOUBLE_EQ(face["blendshapes"]["tongueOut"].as<double>(), 0.125);
+  EXPECT_DOUBLE_EQ(face["blendshapes"]["jawOpen"].as<double>(), 0);
+  EXPECT_TRUE(face["keyframe"].as<bool>());
+  EXPECT_FALSE(frame["faces"][1]["keyframe"].as<bool>());
+}
+
+TEST(Jsonl, NoFaceIsAnEmptyListAndNonFiniteNumbersAreNull) {
+  EXPECT_EQ(toJsonLine({3, 0.125, {}}), "{\"frame\": 3, \"time\": 0.125, \"faces\": []}");
+  auto tracks = sampleFrame(0, 1);
+  tracks.faces[0].focal = std::nan("");
+  EXPECT_TRUE(YAML::Load(toJsonLine(tracks))["faces"][0]["focal"].IsNull());
+}
+
+TEST(JsonlRecorder, WritesOneLinePerFrameInOrder) {
+  const fs::path file = fs::temp_directory_path() / "dde_recording_test" / "nested" / "run.jsonl";
+  fs::remove_all(file.parent_path().parent_path());
+  testing::NodeRunner runner("JsonlRecorder", {{"path", file.string()}});
+  for (int i = 0; i < 4; ++i) runner.push("TRACKS", sampleFrame(i, i % 2), i * 40000);
+  runner.run();
+  const auto lines = readLines(file);
+  ASSERT_EQ(lines.size(), 4u);
+  for (int i = 0; i < 4; ++i) {
+    const YAML::Node frame = YAML::Load(lines[i]);
+    EXPECT_EQ(frame["frame"].as<int>(), i);
+    EXPECT_EQ(frame["faces"].size(), static_cast<std::size_t>(i % 2));
+  }
+  fs::remove_all(file.parent_path().parent_path());
+}
+
+TEST(JsonlRecorder, AFullDiskStopsWithAMessageNamingTheFile) {
+  testing::NodeRunner runner("JsonlRecorder", {{"path", "/dev/full"}});
+  runner.push("TRACKS", sampleFrame(0, 1), 0);
+  try {
+    runner.run();
+    FAIL() << "expected an error";
+  } catch (const std::exception& error) {
+    EXPECT_STREQ(error.what(),
+                 "cannot write recording /dev/full after 0 frames: No space left on device "
+                 "(the frames before are kept)");
+  }
+}
+
+TEST(JsonlRecorder, AnUncreatablePathFailsAtOpen) {
+  testing::NodeRunner runner("JsonlRecorder", {{"path", "/proc/dde-no-such-dir/run.jsonl"}});
+  runner.push("TRACKS", sampleFrame(0, 0), 0);
+  try {
+    runner.run();
+    FAIL() << "expected an error";
+  } catch (const std::exception& error) {
+    EXPECT_EQ(std::string(error.what()).rfind("cannot create recording /proc/dde-no-such-dir/run.jsonl: ", 0), 0u)
+        << error.what();
+  }
+}
+
+}  // namespace
+}  // namespace dde::recording
