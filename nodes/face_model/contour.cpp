@@ -96,10 +96,21 @@ int silhouetteIndex(const std::vector<double>& cosines) {
 }
 
 std::vector<double> arcFractions(const Eigen::Matrix2Xd& projected) {
+  // Arc length along the curve smoothed by a 1-2-1 filter: neighbouring lines may pick
+  // vertices at slightly different depths, and the zig-zag that makes in the image would
+  // otherwise lengthen the curve where it happens and shift every later sample.
   const int count = static_cast<int>(projected.cols());
   std::vector<double> arc(count, 0.0);
-  for (int i = 1; i < count; ++i)
-    arc[i] = arc[i - 1] + (projected.col(i) - projected.col(i - 1)).norm();
+  auto smoothed = [&](int i) -> Eigen::Vector2d {
+    if (i == 0 || i == count - 1) return projected.col(i);
+    return 0.25 * (projected.col(i - 1) + 2.0 * projected.col(i) + projected.col(i + 1));
+  };
+  Eigen::Vector2d previous = count > 0 ? smoothed(0) : Eigen::Vector2d::Zero();
+  for (int i = 1; i < count; ++i) {
+    const Eigen::Vector2d current = smoothed(i);
+    arc[i] = arc[i - 1] + (current - previous).norm();
+    previous = current;
+  }
   const double total = count > 0 ? arc.back() : 0.0;
   for (double& a : arc) a = total > 0 ? a / total : 0.0;
   return arc;
