@@ -1,0 +1,158 @@
+#include "nodes/regression/boosted_regressor.h"
+
+#include <cmath>
+
+namespace dde::regression {
+
+Eigen::VectorXf Stage::coefficients(const float* intensities) const {
+  Eigen::VectorXf sum = Eigen::VectorXf::Zero(outputs.cols());
+  const int binCount = bins();
+  for (std::size_t f = 0; f < ferns.size(); ++f)
+    sum += outputs.row(static_cast<Eigen::Index>(f) * binCount + ferns[f].bin(intensities)).transpose();
+  return sum;
+}
+
+Eigen::VectorXd Stage::apply(const cv::Mat& gray, const ShapePlacement& placement,
+                             const Eigen::VectorXd& estimate, std::vector<float>& scratch) const {
+  scratch.resize(features.size());
+  features.read(gray, placement.anchors(estimate), scratch.data());
+  const Eigen::VectorXd local = (basis * coefficients(scratch.data())).cast<double>();
+  return estimate + placement.fromLocal(estimate, local);
+}
+
+Eigen::VectorXd BoostedRegressor::apply(const cv::Mat& gray, const ShapePlacement& placement,
+                                        Eigen::VectorXd estimate, int stageCount) const {
+  std::vector<float> scratch;
+  const std::size_t count = stageCount < 0 ? stages.size() : static_cast<std::size_t>(stageCount);
+  for (std::size_t s = 0; s < count && s < stages.size(); ++s)
+    estimate = stages[s].apply(gray, placement, estimate, scratch);
+  return estimate;
+}
+
+void quantiseFernOutputs(Eigen::Ref<Eigen::MatrixXf> rows, OutputCoding coding) {
+  if (coding == OutputCoding::Float32) return;
+  const float levels = coding == OutputCoding::Int16 ? 32767.0f : 127.0f;
+  const float peak = rows.cwiseAbs().maxCoeff();
+  if (peak == 0.0f) return;
+  const float scale = peak / levels;
+  rows = ((rows / scale).array().round() * scale).matrix();
+}
+
+namespace {
+
+template <class Code>
+void writeCoded(BinaryWriter& out, const Eigen::MatrixXf& outputs, int ferns, int bins, float levels) {
+  const int width = static_cast<int>(outputs.cols());
+  for (int f = 0; f < ferns; ++f) {
+    const auto rows = outputs.middleRows(static_cast<Eigen::Index>(f) * bins, bins);
+    const float peak = rows.cwiseAbs().maxCoeff();
+    const float scale = peak > 0 ? peak / levels : 1.0f;
+    out.put(scale);
+    for (int b = 0; b < bins; ++b)
+      for (int c = 0; c < width; ++c) out.put(static_cast<Code>(std::lround(rows(b, c) / scale)));
+  }
+}
+
+template <class Code>
+void readCoded(BinaryReader& in, Eigen::MatrixXf& outputs, int ferns, int bins) {
+  for (int f = 0; f < ferns; ++f) {
+    const float scale = in.get<float>("fern output scale");
+    for (int b = 0; b < bins; ++b)
+      for (int c = 0; c < outputs.cols(); ++c)
+        outputs(static_cast<Eigen::Index>(f) * bins + b, c) = scale * static_cast<float>(in.get<Code>("fern output"));
+  }
+}
+
+void writeMatrix(BinaryWriter& out, const Eigen::MatrixXf& m) {
+  out.put<std::uint32_t>(static_cast<std::uint32_t>(m.rows()));
+  out.put<std::uint32_t>(static_cast<std::uint32_t>(m.cols()));
+  for (Eigen::Index c = 0; c < m.cols(); ++c)
+    for (Eigen::Index r = 0; r < m.rows(); ++r) out.put(m(r, c));
+}
+
+Eigen::MatrixXf readMatrix(BinaryReader& in, const char* what, int expectedRows) {
+  const auto rows = in.get<std::uint32_t>(what), cols = in.get<std::uint32_t>(what);
+  if (static_cast<int>(rows) != expectedRows || cols > rows)
+    in.fail(std::string("bad shape of ") + what);
+  Eigen::MatrixXf m(rows, cols);
+  for (Eigen::Index c = 0; c < m.cols(); ++c)
+    for (Eigen::Index r = 0; r < m.rows(); ++r) m(r, c) = in.get<float>(what);
+  return m;
+}
+
+}  // namespace
+
+void BoostedRegressor::save(BinaryWriter& out) const {
+  out.put<std::uint32_t>(targetDimension);
+  out.put<std::uint32_t>(anchorCount);
+  out.put(coding);
+  out.put<std::uint32_t>(static_cast<std::uint32_t>(stages.size()));
+  for (const auto& stage : stages) {
+    stage.features.save(out);
+    writeMatrix(out, stage.basis);
+    out.put<std::uint8_t>(static_cast<std::uint8_t>(stage.depth));
+    out.put<std::uint32_t>(static_cast<std::uint32_t>(stage.ferns.size()));
+    for (const auto& fern : stage.ferns)
+      for (const auto& test : fern.tests) {
+        out.put(test.first);
+        out.put(test.second);
+        out.put(test.threshold);
+      }
+    const int ferns = static_cast<int>(stage.ferns.size());
+    switch (coding) {
+      case OutputCoding::Float32:
+        for (Eigen::Index r = 0; r < stage.outputs.rows(); ++r)
+          for (Eigen::Index c = 0; c < stage.outputs.cols(); ++c) out.put(stage.outputs(r, c));
+        break;
+      case OutputCoding::Int16: writeCoded<std::int16_t>(out, stage.outputs, ferns, stage.bins(), 32767.0f); break;
+      case OutputCoding::Int8: writeCoded<std::int8_t>(out, stage.outputs, ferns, stage.bins(), 127.0f); break;
+    }
+  }
+}
+
+BoostedRegressor BoostedRegressor::load(BinaryReader& in) {
+  BoostedRegressor regressor;
+  regressor.targetDimension = static_cast<int>(in.get<std::uint32_t>("target dimension"));
+  regressor.anchorCount = static_cast<int>(in.get<std::uint32_t>("anchor count"));
+  regressor.coding = in.get<OutputCoding>("output coding");
+  if (regressor.targetDimension <= 0 || regressor.targetDimension > 100000 || regressor.anchorCount < 3 ||
+      regressor.anchorCount > 256)
+    in.fail("implausible regressor dimensions");
+  if (regressor.coding != OutputCoding::Float32 && regressor.coding != OutputCoding::Int16 &&
+      regressor.coding != OutputCoding::Int8)
+    in.fail("unknown output coding");
+  const auto stageCount = in.get<std::uint32_t>("stage count");
+  if (stageCount > 1000) in.fail("implausible stage count");
+  regressor.stages.resize(stageCount);
+  for (auto& stage : regressor.stages) {
+    stage.features = TriangleIndexedFeatures::load(in, regressor.anchorCount);
+    stage.basis = readMatrix(in, "stage basis", regressor.targetDimension);
+    stage.depth = in.get<std::uint8_t>("fern depth");
+    if (stage.depth < 1 || stage.depth > 12) in.fail("implausible fern depth");
+    const auto fernCount = in.get<std::uint32_t>("fern count");
+    if (fernCount > 100000) in.fail("implausible fern count");
+    stage.ferns.resize(fernCount);
+    for (auto& fern : stage.ferns) {
+      fern.tests.resize(stage.depth);
+      for (auto& test : fern.tests) {
+        test.first = in.get<std::uint16_t>("pixel test");
+        test.second = in.get<std::uint16_t>("pixel test");
+        test.threshold = in.get<float>("pixel test threshold");
+        if (test.first >= stage.features.size() || test.second >= stage.features.size())
+          in.fail("pixel test refers to a missing feature point");
+      }
+    }
+    stage.outputs.resize(static_cast<Eigen::Index>(fernCount) * stage.bins(), stage.basis.cols());
+    switch (regressor.coding) {
+      case OutputCoding::Float32:
+        for (Eigen::Index r = 0; r < stage.outputs.rows(); ++r)
+          for (Eigen::Index c = 0; c < stage.outputs.cols(); ++c) stage.outputs(r, c) = in.get<float>("fern output");
+        break;
+      case OutputCoding::Int16: readCoded<std::int16_t>(in, stage.outputs, fernCount, stage.bins()); break;
+      case OutputCoding::Int8: readCoded<std::int8_t>(in, stage.outputs, fernCount, stage.bins()); break;
+    }
+  }
+  return regressor;
+}
+
+}  // namespace dde::regression

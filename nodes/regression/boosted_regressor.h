@@ -1,0 +1,75 @@
+// The two-level boosted regressor of Cao et al. 2012 (ESR): a sequence of stages; each
+// stage reads the intensities at its own triangle-indexed feature points (located from the
+// stage's starting estimate) and sums the bin outputs of its ferns, which are depth-F
+// binary tests on pixel differences. Bin outputs live in a per-stage basis of the targets
+// (identity when no basis is used) and are stored quantised in the model file.
+// Generic: the targets are any vector; a ShapePlacement maps them to anchor points.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "nodes/regression/binary_io.h"
+#include "nodes/regression/shape_placement.h"
+#include "nodes/regression/triangle_features.h"
+
+namespace dde::regression {
+
+struct PixelTest {
+  std::uint16_t first, second;  // feature point indices: the test is I[first] - I[second] > threshold
+  float threshold;
+};
+
+class Fern {
+ public:
+  std::vector<PixelTest> tests;  // depth F, test d sets bit d of the bin index
+  int bin(const float* intensities) const {
+    int index = 0;
+    for (std::size_t d = 0; d < tests.size(); ++d)
+      if (intensities[tests[d].first] - intensities[tests[d].second] > tests[d].threshold) index |= 1 << d;
+    return index;
+  }
+};
+
+class Stage {
+ public:
+  TriangleIndexedFeatures features;
+  std::vector<Fern> ferns;
+  Eigen::MatrixXf basis;    // target dimension × basis dimension (orthonormal columns)
+  Eigen::MatrixXf outputs;  // (ferns × bins) × basis dimension, row = fern * bins + bin
+  int depth = 0;
+
+  int bins() const { return 1 << depth; }
+  // Sum of the ferns' outputs (basis coefficients) for these intensities.
+  Eigen::VectorXf coefficients(const float* intensities) const;
+  // The stage applied once: reads the features from `estimate`, returns the new estimate.
+  Eigen::VectorXd apply(const cv::Mat& gray, const ShapePlacement& placement,
+                        const Eigen::VectorXd& estimate, std::vector<float>& scratch) const;
+};
+
+// How bin outputs are stored in the file: float32, or int16/int8 codes with a scale per fern.
+enum class OutputCoding : std::uint8_t { Float32 = 32, Int16 = 16, Int8 = 8 };
+
+class BoostedRegressor {
+ public:
+  int targetDimension = 0;
+  int anchorCount = 0;
+  OutputCoding coding = OutputCoding::Int16;
+  std::vector<Stage> stages;
+
+  // Runs every stage (or the first `stageCount`) from `estimate`; `gray` is CV_8UC1.
+  Eigen::VectorXd apply(const cv::Mat& gray, const ShapePlacement& placement, Eigen::VectorXd estimate,
+                        int stageCount = -1) const;
+
+  void save(BinaryWriter& out) const;
+  static BoostedRegressor load(BinaryReader& in);
+};
+
+// Rounds bin outputs to what `coding` stores, one scale per fern (training applies the
+// rounded outputs, so training and the loaded model agree exactly).
+void quantiseFernOutputs(Eigen::Ref<Eigen::MatrixXf> fernRows, OutputCoding coding);
+
+}  // namespace dde::regression

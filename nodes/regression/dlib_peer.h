@@ -1,0 +1,36 @@
+// dlib's ERT landmark predictor (Kazemi & Sullivan 2014; Debian's libdlib-data
+// shape_predictor_68_face_landmarks.dat) as the side-by-side peer of `dde eval`. Optional at
+// build time: without dlib, available() is false and constructing a peer throws a sentence
+// saying so. Note dlib's model was trained on 300-W (which includes the project's faces) with
+// boxes from dlib's own HOG detector.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+namespace dde::regression {
+
+class DlibLandmarkPeer {
+ public:
+  static bool available();
+  static std::filesystem::path defaultModelPath();  // /usr/share/dlib/shape_predictor_68_face_landmarks.dat
+
+  // Throws std::runtime_error naming the file when it is missing or unreadable.
+  explicit DlibLandmarkPeer(const std::filesystem::path& model = defaultModelPath());
+  ~DlibLandmarkPeer();
+
+  // 68 points for the face in `box` of a CV_8UC1 image.
+  Eigen::MatrixX2d predict(const cv::Mat& gray, const cv::Rect2d& box) const;
+  // Faces found by dlib's own HOG frontal face detector (the boxes its predictor expects).
+  std::vector<cv::Rect2d> detect(const cv::Mat& gray) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace dde::regression

@@ -1,0 +1,272 @@
+#include "nodes/regression/regressor_trainer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include <unistd.h>
+
+#include <Eigen/Eigenvalues>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+namespace dde::regression {
+
+namespace {
+
+using RowMatrixF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using Clock = std::chrono::steady_clock;
+
+// Reductions are summed over a fixed number of chunks in a fixed order: the result does not
+// depend on how TBB schedules them.
+constexpr int kChunks = 32;
+
+template <class Body>
+void forChunks(Eigen::Index count, Body body) {
+  tbb::parallel_for(0, kChunks, [&](int chunk) {
+    const Eigen::Index begin = count * chunk / kChunks, end = count * (chunk + 1) / kChunks;
+    if (end > begin) body(chunk, begin, end);
+  });
+}
+
+std::string clockText(double seconds) {
+  const long s = std::lround(std::max(0.0, seconds));
+  char text[32];
+  if (s >= 3600) std::snprintf(text, sizeof text, "%ldh%02ldm", s / 3600, (s / 60) % 60);
+  else std::snprintf(text, sizeof text, "%ldm%02lds", s / 60, s % 60);
+  return text;
+}
+
+}  // namespace
+
+RegressorTrainer::RegressorTrainer(RegressorConfig config, const std::vector<cv::Mat>& images)
+    : config_(config), images_(images) {
+  if (config_.stages < 1 || config_.fernsPerStage < 1 || config_.fernDepth < 1 || config_.fernDepth > 12 ||
+      config_.featurePoints < 2 || config_.featurePoints > 65535 || config_.featureSigma <= 0 ||
+      config_.shrinkageBeta < 0 || config_.basisDimension < 0 || config_.threads < 1)
+    throw std::invalid_argument("regressor configuration out of range");
+}
+
+double RegressorTrainer::residual(const std::vector<TrainingSample>& samples) {
+  double sum = 0;
+  Eigen::Index count = 0;
+  for (const auto& s : samples) {
+    sum += s.placement->toLocal(s.estimate, s.truth - s.estimate).squaredNorm();
+    count += s.truth.size();
+  }
+  return count ? std::sqrt(sum / static_cast<double>(count)) : 0.0;
+}
+
+BoostedRegressor RegressorTrainer::train(std::vector<TrainingSample>& samples, BoostedRegressor partial,
+                                         const std::function<void(const BoostedRegressor&, const StageReport&)>& onStage) {
+  if (samples.empty()) throw std::invalid_argument("no training samples");
+  const int dimension = static_cast<int>(samples.front().truth.size());
+  for (const auto& s : samples) {
+    if (s.image < 0 || s.image >= static_cast<int>(images_.size()) || !s.placement ||
+        s.truth.size() != dimension || s.estimate.size() != dimension)
+      throw std::invalid_argument("inconsistent training sample");
+    if (images_[s.image].type() != CV_8UC1) throw std::invalid_argument("training images must be 8-bit grayscale");
+  }
+  tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, config_.threads);
+
+  // Reference shape for the triangulation: every truth's anchors in its unit square, averaged.
+  std::vector<AnchorPoints> truthAnchors(samples.size());
+  tbb::parallel_for(std::size_t{0}, samples.size(),
+                    [&](std::size_t i) { truthAnchors[i] = samples[i].placement->anchors(samples[i].truth); });
+  const AnchorPoints unitMean = meanUnitSquareShape(truthAnchors);
+  const std::vector<Triangle> triangles = delaunayTriangles(unitMean);
+
+  BoostedRegressor regressor = std::move(partial);
+  if (regressor.stages.empty()) {
+    regressor.targetDimension = dimension;
+    regressor.anchorCount = static_cast<int>(unitMean.rows());
+    regressor.coding = config_.coding;
+  } else {
+    if (regressor.targetDimension != dimension || regressor.anchorCount != unitMean.rows() ||
+        regressor.coding != config_.coding)
+      throw std::invalid_argument("the checkpoint does not match this training configuration");
+    // Bring the guesses to where the finished stages put them (the runtime code path).
+    tbb::parallel_for(std::size_t{0}, samples.size(), [&](std::size_t i) {
+      auto& s = samples[i];
+      s.estimate = regressor.apply(images_[s.image], *s.placement, s.estimate);
+    });
+  }
+
+  const auto start = Clock::now();
+  const int first = static_cast<int>(regressor.stages.size());
+  const double totalWork = static_cast<double>(config_.stages - first) * config_.fernsPerStage;
+  for (int s = first; s < config_.stages; ++s) {
+    const auto stageStart = Clock::now();
+    StageReport report;
+    report.stage = s;
+    report.residualBefore = residual(samples);
+    const double elapsed = std::chrono::duration<double>(stageStart - start).count();
+    regressor.stages.push_back(
+        trainStage(s, samples, unitMean, triangles, elapsed, totalWork - static_cast<double>(s - first) * config_.fernsPerStage));
+    report.residualAfter = residual(samples);
+    report.seconds = std::chrono::duration<double>(Clock::now() - stageStart).count();
+    if (config_.progress)
+      std::fprintf(stderr, "\r[train] stage %d/%d done in %s: residual %.5f -> %.5f%*s\n", s + 1, config_.stages,
+                   clockText(report.seconds).c_str(), report.residualBefore, report.residualAfter, 20, "");
+    if (onStage) onStage(regressor, report);
+  }
+  return regressor;
+}
+
+Stage RegressorTrainer::trainStage(int stageIndex, std::vector<TrainingSample>& samples, const AnchorPoints& unitMean,
+                                   const std::vector<Triangle>& triangles, double elapsedBefore, double remainingWork) {
+  std::seed_seq seeds{static_cast<std::uint32_t>(config_.seed), static_cast<std::uint32_t>(config_.seed >> 32),
+                      static_cast<std::uint32_t>(stageIndex)};
+  std::mt19937_64 rng(seeds);
+  const auto N = static_cast<Eigen::Index>(samples.size());
+  const int P = config_.featurePoints;
+  const int D = static_cast<int>(samples.front().truth.size());
+  const int F = config_.fernDepth;
+  const int bins = 1 << F;
+
+  Stage stage;
+  stage.depth = F;
+  stage.features = TriangleIndexedFeatures::sample(unitMean, triangles, P, config_.featureSigma, rng);
+
+  // Intensities at the feature points and residuals in the local frame, per sample.
+  RowMatrixF X(N, P);
+  RowMatrixF Y(N, D);
+  tbb::parallel_for(Eigen::Index{0}, N, [&](Eigen::Index i) {
+    const auto& s = samples[i];
+    stage.features.read(images_[s.image], s.placement->anchors(s.estimate), X.row(i).data());
+    Y.row(i) = s.placement->toLocal(s.estimate, s.truth - s.estimate).cast<float>().transpose();
+  });
+
+  // Target basis: leading eigenvectors of the residuals' second moment (outputs are bin
+  // means of residuals, so they live near that span).
+  if (config_.basisDimension > 0 && config_.basisDimension < D) {
+    std::vector<Eigen::MatrixXd> partial(kChunks, Eigen::MatrixXd::Zero(D, D));
+    forChunks(N, [&](int c, Eigen::Index b, Eigen::Index e) {
+      const Eigen::MatrixXd block = Y.middleRows(b, e - b).cast<double>();
+      partial[c] = block.transpose() * block;
+    });
+    Eigen::MatrixXd moment = Eigen::MatrixXd::Zero(D, D);
+    for (const auto& m : partial) moment += m;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(moment);
+    stage.basis = eigen.eigenvectors().rightCols(config_.basisDimension).rowwise().reverse().cast<float>();
+  } else {
+    stage.basis = Eigen::MatrixXf::Identity(D, D);
+  }
+  const int R = static_cast<int>(stage.basis.cols());
+  RowMatrixF Yc(N, R);
+  forChunks(N, [&](int, Eigen::Index b, Eigen::Index e) { Yc.middleRows(b, e - b) = Y.middleRows(b, e - b) * stage.basis; });
+
+  // Pixel means and covariance (the covariance trick: var(ρm − ρn) = Σmm + Σnn − 2Σmn).
+  Eigen::RowVectorXf mean = Eigen::RowVectorXf::Zero(P);
+  {
+    std::vector<Eigen::RowVectorXd> partial(kChunks, Eigen::RowVectorXd::Zero(P));
+    forChunks(N, [&](int c, Eigen::Index b, Eigen::Index e) {
+      partial[c] = X.middleRows(b, e - b).cast<double>().colwise().sum();
+    });
+    Eigen::RowVectorXd sum = Eigen::RowVectorXd::Zero(P);
+    for (const auto& p : partial) sum += p;
+    mean = (sum / static_cast<double>(N)).cast<float>();
+  }
+  RowMatrixF Xc = X.rowwise() - mean;
+  Eigen::MatrixXf covariance = Eigen::MatrixXf::Zero(P, P);
+  {
+    std::vector<Eigen::MatrixXf> partial(kChunks);
+    forChunks(N, [&](int c, Eigen::Index b, Eigen::Index e) {
+      const auto block = Xc.middleRows(b, e - b);
+      partial[c] = block.transpose() * block;
+    });
+    for (const auto& p : partial)
+      if (p.size()) covariance += p;
+    covariance /= static_cast<float>(N);
+  }
+
+  std::normal_distribution<float> gauss(0.0f, 1.0f);
+  std::uniform_real_distribution<double> quantile(0.25, 0.75);
+  std::vector<int> binOf(N);
+  std::vector<float> difference(N);
+  std::vector<Eigen::MatrixXf> partialC(kChunks);
+  stage.outputs = Eigen::MatrixXf::Zero(static_cast<Eigen::Index>(config_.fernsPerStage) * bins, R);
+  stage.ferns.resize(config_.fernsPerStage);
+  const auto stageStart = Clock::now();
+  const bool tty = isatty(2);
+  int lastReported = -1;
+
+  for (int f = 0; f < config_.fernsPerStage; ++f) {
+    // F random directions in target space; the pixel differences that correlate best with
+    // the residuals' projections on them become the fern's tests.
+    Eigen::MatrixXf V(R, F);
+    for (int d = 0; d < F; ++d)
+      for (int r = 0; r < R; ++r) V(r, d) = gauss(rng);
+    Eigen::MatrixXf Z(N, F);
+    forChunks(N, [&](int, Eigen::Index b, Eigen::Index e) { Z.middleRows(b, e - b) = Yc.middleRows(b, e - b) * V; });
+    Z.rowwise() -= Z.colwise().mean();
+    forChunks(N, [&](int c, Eigen::Index b, Eigen::Index e) {
+      partialC[c] = Xc.middleRows(b, e - b).transpose() * Z.middleRows(b, e - b);
+    });
+    Eigen::MatrixXf C = Eigen::MatrixXf::Zero(P, F);
+    for (const auto& p : partialC)
+      if (p.size()) C += p;
+
+    Fern& fern = stage.ferns[f];
+    fern.tests.resize(F);
+    for (int d = 0; d < F; ++d) {
+      float best = -1;
+      int bestM = 0, bestN = 1;
+      for (int m = 0; m < P; ++m)
+        for (int n = m + 1; n < P; ++n) {
+          const float variance = covariance(m, m) + covariance(n, n) - 2 * covariance(m, n);
+          if (variance <= 1e-6f) continue;
+          const float c = C(m, d) - C(n, d);
+          const float score = c * c / variance;  // squared correlation up to a per-d constant
+          if (score > best) best = score, bestM = m, bestN = n;
+        }
+      for (Eigen::Index i = 0; i < N; ++i) difference[i] = X(i, bestM) - X(i, bestN);
+      // Random threshold: a random quantile in the central half of the difference's values
+      // (extreme thresholds leave bins empty, which shrinkage then zeroes).
+      const auto k = static_cast<std::size_t>(quantile(rng) * static_cast<double>(N - 1));
+      std::nth_element(difference.begin(), difference.begin() + static_cast<std::ptrdiff_t>(k), difference.end());
+      fern.tests[d] = {static_cast<std::uint16_t>(bestM), static_cast<std::uint16_t>(bestN), difference[k]};
+    }
+
+    Eigen::MatrixXd sums = Eigen::MatrixXd::Zero(bins, R);
+    std::vector<int> counts(bins, 0);
+    for (Eigen::Index i = 0; i < N; ++i) {
+      binOf[i] = fern.bin(X.row(i).data());
+      sums.row(binOf[i]) += Yc.row(i).cast<double>();
+      ++counts[binOf[i]];
+    }
+    auto outputs = stage.outputs.middleRows(static_cast<Eigen::Index>(f) * bins, bins);
+    for (int b = 0; b < bins; ++b)
+      if (counts[b] > 0) outputs.row(b) = (sums.row(b) / (counts[b] + config_.shrinkageBeta)).cast<float>();
+    quantiseFernOutputs(outputs, config_.coding);
+    for (Eigen::Index i = 0; i < N; ++i) Yc.row(i) -= outputs.row(binOf[i]);
+
+    if (config_.progress) {
+      const double stageSeconds = std::chrono::duration<double>(Clock::now() - stageStart).count();
+      const double done = f + 1;
+      const double rate = stageSeconds / done;  // seconds per fern, this stage
+      const int percent = static_cast<int>(100.0 * done / config_.fernsPerStage);
+      if (tty || percent / 10 != lastReported / 10 || f + 1 == config_.fernsPerStage) {
+        std::fprintf(stderr, "%s[train] stage %d/%d fern %d/%d  elapsed %s  ETA %s  residual %.5f%s",
+                     tty ? "\r" : "", stageIndex + 1, config_.stages, f + 1, config_.fernsPerStage,
+                     clockText(elapsedBefore + stageSeconds).c_str(), clockText(rate * (remainingWork - done)).c_str(),
+                     std::sqrt(Yc.squaredNorm() / (static_cast<double>(N) * D)), tty ? "" : "\n");
+        lastReported = percent;
+      }
+    }
+  }
+
+  // New estimates through the runtime code path, so a resumed run sees the same estimates.
+  tbb::parallel_for(Eigen::Index{0}, N, [&](Eigen::Index i) {
+    auto& s = samples[i];
+    std::vector<float> scratch;
+    s.estimate = stage.apply(images_[s.image], *s.placement, s.estimate, scratch);
+  });
+  return stage;
+}
+
+}  // namespace dde::regression

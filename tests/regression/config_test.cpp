@@ -1,0 +1,60 @@
+// The training configuration: defaults, and one-sentence errors naming file and key.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "nodes/regression/landmark_trainer_2d.h"
+#include "tests/regression/test_faces.h"
+
+namespace dde::regression::testing {
+namespace {
+
+std::string errorOf(const std::string& yaml) {
+  const auto file = temporaryPath("config.yaml");
+  std::filesystem::create_directories(file.parent_path());
+  std::ofstream(file) << yaml;
+  try {
+    loadLandmarkTrainingConfig(file);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(TrainingConfig, ReadsTheShippedConfigurations) {
+  const auto full = loadLandmarkTrainingConfig(std::filesystem::path(DDE_SOURCE_DIR) / "models/cpr2d.yaml");
+  EXPECT_EQ(full.regressor.fernDepth, 5);
+  EXPECT_EQ(full.regressor.featurePoints, 400);
+  EXPECT_EQ(full.regressor.shrinkageBeta, 1000);
+  EXPECT_TRUE(full.mirror);
+  const auto tiny = tinyConfig();
+  EXPECT_LT(tiny.regressor.stages * tiny.regressor.fernsPerStage, full.regressor.stages * full.regressor.fernsPerStage);
+}
+
+TEST(TrainingConfig, ErrorsNameTheFileAndTheKey) {
+  auto e = errorOf("regressor:\n  stagez: 3\n");
+  EXPECT_NE(e.find("config.yaml: regressor.stagez: unknown setting"), std::string::npos) << e;
+  e = errorOf("regressor:\n  stages: many\n");
+  EXPECT_NE(e.find("regressor.stages: expected a number"), std::string::npos) << e;
+  e = errorOf("regressor:\n  fern_depth: 40\n");
+  EXPECT_NE(e.find("regressor.fern_depth: expected a value in [1, 12]"), std::string::npos) << e;
+  e = errorOf("regressor:\n  output_bits: 12\n");
+  EXPECT_NE(e.find("expected 8, 16 or 32"), std::string::npos) << e;
+  e = errorOf("runtime:\n  stored_guesses: 3\n  guesses: 5\n");
+  EXPECT_NE(e.find("runtime.guesses"), std::string::npos) << e;
+  e = errorOf("training: [1, 2\n");
+  EXPECT_NE(e.find("not valid YAML"), std::string::npos) << e;
+  EXPECT_THROW(loadLandmarkTrainingConfig(temporaryPath("absent.yaml")), std::runtime_error);
+}
+
+TEST(TrainingConfig, FingerprintIgnoresThreadsAndStageCountButNotTheSeed) {
+  LandmarkTrainingConfig a, b;
+  b.regressor.threads = 7;
+  b.regressor.stages = 3;
+  EXPECT_EQ(a.fingerprint(), b.fingerprint());
+  b.regressor.seed = 99;
+  EXPECT_NE(a.fingerprint(), b.fingerprint());
+}
+
+}  // namespace
+}  // namespace dde::regression::testing

@@ -1,0 +1,148 @@
+// Training of the 2D landmark regressor: it must reduce the error of its initial guesses on
+// faces it was trained on and on validation faces; training is deterministic for a seed
+// whatever the thread count, and a run resumed from a checkpoint equals an uninterrupted one.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "framework/paths.h"
+#include "nodes/regression/landmark_metrics.h"
+#include "tests/regression/test_faces.h"
+
+namespace dde::regression::testing {
+
+std::vector<LabelledImage> loadFaces(dataset::Split split, int count, bool mirror) {
+  const auto root = dataDir() / "faces";
+  if (!std::filesystem::exists(root)) return {};
+  auto faces = dataset::select(dataset::loadFolder(root).faces, split);
+  if (static_cast<int>(faces.size()) > count) faces.resize(count);
+  std::vector<LabelledImage> images;
+  for (const auto& face : faces) images.push_back({face.name, cv::imread(face.image.string(), cv::IMREAD_GRAYSCALE), face.points});
+  if (mirror)
+    for (const auto& face : faces) {
+      LabelledImage flipped{face.name + "#mirrored", {}, {}};
+      const cv::Mat gray = cv::imread(face.image.string(), cv::IMREAD_GRAYSCALE);
+      cv::flip(gray, flipped.gray, 1);
+      flipped.points = dataset::mirrorLandmarks(face.points, gray.cols);
+      images.push_back(flipped);
+    }
+  return images;
+}
+
+LandmarkTrainingConfig tinyConfig() {
+  auto config = loadLandmarkTrainingConfig(std::filesystem::path(DDE_SOURCE_DIR) / "models/cpr2d_tiny.yaml");
+  config.regressor.progress = false;
+  return config;
+}
+
+const LandmarkModel2d& tinyModel() {
+  static const LandmarkModel2d model = [] {
+    const auto config = tinyConfig();
+    return LandmarkTrainer2d(config).train(loadFaces(dataset::Split::Train, config.maxImages, config.mirror));
+  }();
+  return model;
+}
+
+std::filesystem::path temporaryPath(const std::string& name) {
+  return std::filesystem::path(DDE_BINARY_DIR) / "test_output" / name;
+}
+
+namespace {
+
+#define REQUIRE_DATA()                                                            \
+  if (!std::filesystem::exists(dataDir() / "faces")) GTEST_SKIP() << "no data folder " << dataDir()
+
+struct Errors {
+  double initial = 0, regressed = 0;
+};
+
+Errors meanErrors(const LandmarkModel2d& model, const std::vector<LabelledImage>& faces, int stages = -1) {
+  Errors e;
+  for (const auto& face : faces) {
+    const auto box = boundingBox(face.points);
+    e.initial += normalisedMeanError(model.initialShape(box), face.points);
+    e.regressed += normalisedMeanError(model.predict(face.gray, box, -1, stages), face.points);
+  }
+  e.initial /= static_cast<double>(faces.size());
+  e.regressed /= static_cast<double>(faces.size());
+  return e;
+}
+
+std::string fileBytes(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(LandmarkRegressor, ReducesTheErrorOfItsGuessesOnTrainingFaces) {
+  REQUIRE_DATA();
+  const auto& model = tinyModel();
+  const auto faces = loadFaces(dataset::Split::Train, tinyConfig().maxImages, false);
+  const auto errors = meanErrors(model, faces);
+  EXPECT_LT(errors.regressed, 0.8 * errors.initial) << "initial " << errors.initial << " regressed " << errors.regressed;
+}
+
+TEST(LandmarkRegressor, ReducesTheErrorOfItsGuessesOnValidationFaces) {
+  REQUIRE_DATA();
+  const auto& model = tinyModel();
+  const auto faces = loadFaces(dataset::Split::Validation, 20, false);
+  ASSERT_FALSE(faces.empty());
+  const auto errors = meanErrors(model, faces);
+  EXPECT_LT(errors.regressed, 0.9 * errors.initial) << "initial " << errors.initial << " regressed " << errors.regressed;
+  // Every stage helps on average: one stage fewer is worse than all of them.
+  EXPECT_LT(errors.regressed, meanErrors(model, faces, 1).regressed);
+}
+
+TEST(LandmarkRegressor, TrainingIsDeterministicWhateverTheThreadCount) {
+  REQUIRE_DATA();
+  auto config = tinyConfig();
+  config.regressor.stages = 1;
+  config.maxImages = 12;
+  const auto faces = loadFaces(dataset::Split::Train, config.maxImages, true);
+  config.regressor.threads = 1;
+  const auto single = LandmarkTrainer2d(config).train(faces);
+  config.regressor.threads = 2;
+  const auto dual = LandmarkTrainer2d(config).train(faces);
+  const auto a = temporaryPath("deterministic_1.bin"), b = temporaryPath("deterministic_2.bin");
+  single.save(a);
+  dual.save(b);
+  EXPECT_EQ(fileBytes(a), fileBytes(b));
+  config.regressor.seed += 1;
+  LandmarkTrainer2d(config).train(faces).save(b);
+  EXPECT_NE(fileBytes(a), fileBytes(b)) << "the seed must matter";
+}
+
+TEST(LandmarkRegressor, ResumedTrainingEqualsAnUninterruptedRun) {
+  REQUIRE_DATA();
+  auto config = tinyConfig();
+  config.maxImages = 12;
+  config.regressor.fernsPerStage = 10;
+  const auto faces = loadFaces(dataset::Split::Train, config.maxImages, true);
+  const auto checkpoint = temporaryPath("resume.checkpoint");
+  std::filesystem::remove(checkpoint);
+  config.regressor.stages = 2;  // the "interrupted" run: its checkpoint holds 2 stages
+  LandmarkTrainer2d(config).train(faces, checkpoint);
+  ASSERT_EQ(LandmarkModel2d::load(checkpoint).regressor.stages.size(), 2u);
+  config.regressor.stages = 3;
+  const auto resumed = LandmarkTrainer2d(config).train(faces, checkpoint);
+  const auto uninterrupted = LandmarkTrainer2d(config).train(faces);
+  const auto a = temporaryPath("resumed.bin"), b = temporaryPath("uninterrupted.bin");
+  resumed.save(a);
+  uninterrupted.save(b);
+  EXPECT_EQ(fileBytes(a), fileBytes(b));
+}
+
+TEST(LandmarkRegressor, RejectsUnusableTrainingInput) {
+  LandmarkTrainer2d trainer(tinyConfig());
+  EXPECT_THROW(trainer.train({}), std::invalid_argument);
+  LabelledImage colour{"colour", cv::Mat(10, 10, CV_8UC3), Points2d::Random(68, 2)};
+  EXPECT_THROW(trainer.train({colour, colour}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace dde::regression::testing

@@ -1,0 +1,171 @@
+// `dde eval`: landmark accuracy of the 2D regressor on labelled faces, side by side with
+// dlib's ERT predictor given the same boxes (and, as dlib's fair variant, its own HOG
+// detector's boxes, the convention its model was trained with).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "nodes/dataset/dataset.h"
+#include "nodes/detection/face_detector.h"
+#include "nodes/regression/dlib_peer.h"
+#include "nodes/regression/landmark_metrics.h"
+#include "nodes/regression/landmark_model_2d.h"
+#include "tools/dde/args.h"
+#include "tools/dde/command.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace dde;
+using Clock = std::chrono::steady_clock;
+
+struct MethodResult {
+  std::string label;
+  std::vector<std::optional<double>> errors;
+  double seconds = 0;
+  int runs = 0;
+};
+
+int parseCount(const cli::ArgParser& parser, const std::string& name) {
+  if (!parser.has(name)) return -1;
+  try {
+    const int value = std::stoi(parser.get(name));
+    if (value >= 1) return value;
+  } catch (const std::exception&) {
+  }
+  throw std::runtime_error("--" + name + ": expected a positive integer, got '" + parser.get(name) + "'");
+}
+
+void printRow(const MethodResult& method) {
+  const auto s = regression::summariseErrors(method.errors);
+  std::printf("%-34s %5d/%-5d %8.2f%% %9.2f%% %9.4f %10.2f%% %8.2f\n", method.label.c_str(), s.detected, s.faces,
+              100 * s.meanNme, 100 * s.medianNme, s.auc, 100 * s.failureRate,
+              method.runs ? 1000 * method.seconds / method.runs : 0.0);
+}
+
+int runEval(const std::vector<std::string>& args) {
+  cli::ArgParser parser("dde eval",
+                        "Predict the 68 landmarks of every DIR/NAME.jpg with a DIR/NAME.pts, write them to "
+                        "PRED_DIR/NAME.pts and print faces, detected, mean and median NME (mean point error / "
+                        "outer-eye-corner distance, points 36-45), AUC and failure rate at NME 0.08, for this "
+                        "regressor and dlib's ERT given the same boxes. Undetected faces count as failures.");
+  parser.option("images", "DIR", "labelled faces (NAME.jpg + NAME.pts, searched recursively)");
+  parser.option("out", "PRED_DIR", "where the predicted NAME.pts files go");
+  parser.option("box", "landmarks|detect",
+                "starting box: the labelled landmarks' bounding box, or the Viola-Jones detection "
+                "overlapping it most", "landmarks");
+  parser.option("model", "FILE", "2D landmark model", "models/cpr2d.bin");
+  parser.option("split", "validation|train|all", "which faces of DIR (the project's fixed split)", "all");
+  parser.option("guesses", "N", "initial guesses per face (default: the model's)");
+  parser.option("stages", "N", "run only the first N stages (default: all)");
+  parser.flag("no-dlib", "skip the dlib peer");
+  if (auto status = parser.parse(args)) return *status;
+  if (!parser.has("images") || !parser.has("out")) {
+    std::cerr << "dde eval: --images and --out are required\n" << parser.help();
+    return 2;
+  }
+  const std::string boxMode = parser.get("box"), split = parser.get("split");
+  if (boxMode != "landmarks" && boxMode != "detect") {
+    std::cerr << "dde eval: --box: expected 'landmarks' or 'detect', got '" << boxMode << "'\n";
+    return 2;
+  }
+  if (split != "validation" && split != "train" && split != "all") {
+    std::cerr << "dde eval: --split: expected 'validation', 'train' or 'all', got '" << split << "'\n";
+    return 2;
+  }
+  const int guesses = parseCount(parser, "guesses"), stages = parseCount(parser, "stages");
+  const bool detect = boxMode == "detect";
+
+  const auto model = regression::LandmarkModel2d::load(parser.get("model"));
+  if (model.landmarkCount() != dataset::kLandmarkCount)
+    throw std::runtime_error("model " + parser.get("model") + " predicts " + std::to_string(model.landmarkCount()) +
+                             " points, expected 68");
+  if (detect && !model.detectorMapping.calibrated)
+    std::cerr << "dde eval: warning: the model has no detector box mapping; using raw detections\n";
+  std::optional<detection::FaceDetector> detector;
+  if (detect) detector.emplace();
+  std::optional<regression::DlibLandmarkPeer> dlib;
+  if (!parser.has("no-dlib")) {
+    if (regression::DlibLandmarkPeer::available()) dlib.emplace();
+    else std::cerr << "dde eval: dlib is unavailable in this build; no side-by-side figures\n";
+  }
+
+  auto load = dataset::loadFolder(parser.get("images"));
+  for (const auto& error : load.errors) std::cerr << "dde eval: skipping " << error << "\n";
+  auto faces = load.faces;
+  if (split != "all") faces = dataset::select(faces, split == "train" ? dataset::Split::Train : dataset::Split::Validation);
+  if (faces.empty()) throw std::runtime_error("no labelled faces in " + parser.get("images") + " (split " + split + ")");
+
+  const fs::path outDir = parser.get("out");
+  MethodResult mine{"dde cpr2d", {}, 0, 0};
+  MethodResult dlibSame{detect ? "dlib ERT (same Viola-Jones box)" : "dlib ERT (same landmark box)", {}, 0, 0};
+  MethodResult dlibOwn{"dlib ERT (own HOG detector box)", {}, 0, 0};
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    const auto& face = faces[i];
+    const cv::Mat gray = cv::imread(face.image.string(), cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) throw std::runtime_error("cannot read image " + face.image.string());
+    const regression::Points2d truth = face.points;
+    const cv::Rect2d labelBox = regression::boundingBox(truth);
+    std::optional<cv::Rect2d> box = labelBox, peerBox = labelBox;
+    if (detect) {
+      peerBox = detection::bestOverlapping(detector->detect(gray), labelBox);
+      box = peerBox;
+      if (box && model.detectorMapping.calibrated) box = model.detectorMapping.toLandmarkBox(*box);
+    }
+    if (box) {
+      const auto begin = Clock::now();
+      const auto predicted = model.predict(gray, *box, guesses, stages);
+      mine.seconds += std::chrono::duration<double>(Clock::now() - begin).count();
+      ++mine.runs;
+      mine.errors.push_back(regression::normalisedMeanError(predicted, truth));
+      const fs::path file = outDir / (face.name + ".pts");
+      fs::create_directories(file.parent_path());
+      dataset::writePts(file, predicted);
+    } else {
+      mine.errors.push_back(std::nullopt);
+    }
+    if (dlib) {
+      if (peerBox) {
+        const auto begin = Clock::now();
+        const auto predicted = dlib->predict(gray, *peerBox);
+        dlibSame.seconds += std::chrono::duration<double>(Clock::now() - begin).count();
+        ++dlibSame.runs;
+        dlibSame.errors.push_back(regression::normalisedMeanError(predicted, truth));
+      } else {
+        dlibSame.errors.push_back(std::nullopt);
+      }
+      if (auto own = detection::bestOverlapping(dlib->detect(gray), labelBox)) {
+        const auto begin = Clock::now();
+        dlibOwn.errors.push_back(regression::normalisedMeanError(dlib->predict(gray, *own), truth));
+        dlibOwn.seconds += std::chrono::duration<double>(Clock::now() - begin).count();
+        ++dlibOwn.runs;
+      } else {
+        dlibOwn.errors.push_back(std::nullopt);
+      }
+    }
+    if ((i + 1) % 25 == 0 || i + 1 == faces.size()) std::fprintf(stderr, "\r[eval] %zu/%zu faces", i + 1, faces.size());
+  }
+  std::fprintf(stderr, "\n");
+
+  std::printf("faces: %zu (%s, split %s), box: %s\n", faces.size(), parser.get("images").c_str(), split.c_str(),
+              detect ? "Viola-Jones detection overlapping the landmark box" : "bounding box of the labelled landmarks");
+  std::printf("%-34s %11s %9s %10s %9s %11s %8s\n", "method", "detected", "mean NME", "median NME", "AUC@0.08",
+              "fail@0.08", "ms/face");
+  printRow(mine);
+  if (dlib) {
+    printRow(dlibSame);
+    printRow(dlibOwn);
+    std::printf("note: dlib's model was trained on 300-W, which includes these images, so its figures are optimistic;\n"
+                "      it expects dlib-HOG-detector boxes, so 'same box' rows are off its convention and the\n"
+                "      'own HOG detector' row is its fair variant (mean/median NME over detected faces only).\n");
+  }
+  return 0;
+}
+
+}  // namespace
+
+DDE_COMMAND(eval, "landmark accuracy of the 2D regressor (and dlib's) on labelled faces", runEval);
