@@ -88,6 +88,32 @@ TEST(Runtime, SerialSinkSeesTimestampsInOrderAfterParallelWork) {
   }
 }
 
+TEST(Runtime, FramesInFlightAreBoundedAndSerialNodesNeverOverlap) {
+  TempDir dir;
+  for (int limit : {1, 3}) {
+    test::serialProbePeak() = 0;
+    test::parallelProbePeak() = 0;
+    const auto file = dir.write("g.yaml",
+                                "max_in_flight: " + std::to_string(limit) + "\n"
+                                "nodes:\n"
+                                "  - {name: source, type: Counter, params: {count: 60}}\n"
+                                "  - {name: wide, type: TestParallelProbe}\n"  // unlimited concurrency
+                                "  - {name: narrow, type: TestSerialProbe}\n"
+                                "  - {name: sink, type: Count, params: {expect: 60, print: false}}\n"
+                                "edges:\n"
+                                "  - source.OUT -> wide.IN\n"
+                                "  - wide.OUT -> narrow.IN\n"
+                                "  - narrow.OUT -> sink.IN\n");
+    const GraphSpec graph = mustLoad(file);
+    GraphRunner runner(graph);
+    const RunResult result = runner.run();
+    ASSERT_TRUE(result.ok) << result.error;
+    EXPECT_GE(test::parallelProbePeak(), 1);
+    EXPECT_LE(test::parallelProbePeak(), limit) << "max_in_flight " << limit;
+    EXPECT_EQ(test::serialProbePeak(), 1);
+  }
+}
+
 TEST(Runtime, InputsFromTwoNodesAreJoinedByTimestamp) {
   TempDir dir;
   const auto file = dir.write("g.yaml",

@@ -2,6 +2,9 @@
 // registrations are kept.
 #include "tests/framework/test_nodes.h"
 
+#include <chrono>
+#include <thread>
+
 #include "framework/node.h"
 
 namespace dde::test {
@@ -11,7 +14,41 @@ std::atomic<int>& closeProbeCount() {
   return count;
 }
 
+std::atomic<int>& serialProbePeak() {
+  static std::atomic<int> peak{0};
+  return peak;
+}
+
+std::atomic<int>& parallelProbePeak() {
+  static std::atomic<int> peak{0};
+  return peak;
+}
+
 namespace {
+
+// Forwards IN after 1 ms, recording how many calls overlap.
+template <bool Parallel>
+class ConcurrencyProbeNode : public Node {
+ public:
+  static void contract(NodeContract& c) {
+    c.summary("test: measures overlapping calls").input<AnyPacket>("IN", "anything").output<AnyPacket>("OUT", "IN");
+    if (Parallel) c.parallel();
+  }
+  void process(ProcessContext& ctx) override {
+    static std::atomic<int> running{0};
+    const int now = ++running;
+    std::atomic<int>& peak = Parallel ? parallelProbePeak() : serialProbePeak();
+    for (int seen = peak.load(); now > seen && !peak.compare_exchange_weak(seen, now);) {
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    --running;
+    ctx.emit("OUT", ctx.input("IN"));
+  }
+};
+using SerialProbeNode = ConcurrencyProbeNode<false>;
+using ParallelProbeNode = ConcurrencyProbeNode<true>;
+DDE_NODE(TestSerialProbe, SerialProbeNode);
+DDE_NODE(TestParallelProbe, ParallelProbeNode);
 
 // OUT = A + B (two main-path inputs: joined by timestamp).
 class SumNode : public Node {

@@ -28,6 +28,11 @@ struct Opaque {
 // How many TestCloseProbe nodes have been closed in this process.
 std::atomic<int>& closeProbeCount();
 
+// The most process() calls of TestSerialProbe / TestParallelProbe nodes seen running at once
+// (reset by the test).
+std::atomic<int>& serialProbePeak();
+std::atomic<int>& parallelProbePeak();
+
 }  // namespace dde::test
 
 DDE_PACKET_TYPE(dde::test::Point, "TestPoint");
