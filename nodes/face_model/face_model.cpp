@@ -262,9 +262,14 @@ void FaceModel::prepareLandmarkData() {
   slotIdentityNormalDeltas_.resize(3 * slots, identityCount());
   for (int i = 0; i < identityCount(); ++i)
     slotIdentityNormalDeltas_.col(i) = (slotNormals(identityBasis_.col(i).data()) - slotNeutralNormals_).reshaped();
-  slotExpressionNormalDeltas_.resize(3 * slots, kExpressionCount);
-  for (int j = 0; j < kExpressionCount; ++j)
-    slotExpressionNormalDeltas_.col(j) = (slotNormals(expressionBasis_.col(j).data()) - slotNeutralNormals_).reshaped();
+  slotExpressionSilhouetteRows_.resize(6 * slots, kExpressionCount);
+  for (int j = 0; j < kExpressionCount; ++j) {
+    const Eigen::Matrix3Xd normalDelta = slotNormals(expressionBasis_.col(j).data()) - slotNeutralNormals_;
+    for (int s = 0; s < slots; ++s) {
+      slotExpressionSilhouetteRows_.block<3, 1>(6 * s, j) = slotExpressionDeltas_.block<3, 1>(3 * s, j).cast<float>();
+      slotExpressionSilhouetteRows_.block<3, 1>(6 * s + 3, j) = normalDelta.col(s).cast<float>();
+    }
+  }
 }
 
 void FaceModel::checkSizes(const Eigen::VectorXd& u, const Eigen::VectorXd& e) const {

@@ -153,7 +153,9 @@ class FaceModel {
   Eigen::MatrixXd slotExpressionDeltas_;  // 3C x 53
   Eigen::Matrix3Xd slotNeutralNormals_;
   Eigen::MatrixXd slotIdentityNormalDeltas_;
-  Eigen::MatrixXd slotExpressionNormalDeltas_;
+  // Per slot 6 rows (position xyz, raw normal xyz), one column per expression, in single
+  // precision: the silhouette search streams it once per pose, and only picks vertices.
+  Eigen::MatrixXf slotExpressionSilhouetteRows_;
 };
 
 }  // namespace dde::face

@@ -32,6 +32,9 @@ void LandmarkEvaluator::setIdentity(const Eigen::VectorXd& u) {
   for (int s = 0; s < slots; ++s)
     slotPositions_.col(s) = m.neutral_.col(m.landmarkSlotVertices_[s]).cast<double>() + positions.segment<3>(3 * s);
   slotNormals_ = m.slotNeutralNormals_ + (m.slotIdentityNormalDeltas_ * identity_).reshaped(3, slots);
+  slotSilhouetteState_.resize(6, slots);
+  slotSilhouetteState_.topRows<3>() = slotPositions_.cast<float>();
+  slotSilhouetteState_.bottomRows<3>() = slotNormals_.cast<float>();
 }
 
 Eigen::Vector3d LandmarkEvaluator::vertexPosition(int vertex, const Eigen::VectorXd& e) const {
@@ -78,14 +81,10 @@ Eigen::Matrix2Xd LandmarkEvaluator::silhouetteCurve(const Eigen::VectorXd& e, co
   const int slots = static_cast<int>(m.landmarkSlotVertices_.size());
   // Positions and normals at every cached vertex for this expression, in model space; the
   // camera centre in model space turns N·V into a model-space product.
-  Eigen::Matrix3Xd positions = slotPositions_;
-  Eigen::Matrix3Xd normals = slotNormals_;
-  if (e.size() > 0) {
-    positions += (m.slotExpressionDeltas_ * e).reshaped(3, slots);
-    normals += (m.slotExpressionNormalDeltas_ * e).reshaped(3, slots);
-  }
+  Eigen::MatrixXf state = slotSilhouetteState_;
+  if (e.size() > 0) state.reshaped() += m.slotExpressionSilhouetteRows_ * e.cast<float>();
   const Eigen::Matrix3d R = pose.rotation.normalized().toRotationMatrix();
-  const Eigen::Vector3d cameraCentre = -R.transpose() * pose.translation;
+  const Eigen::Vector3f cameraCentre = (-R.transpose() * pose.translation).cast<float>();
 
   const auto& lines = m.contourLines_;
   chosenVertices.resize(lines.size());
@@ -94,14 +93,14 @@ Eigen::Matrix2Xd LandmarkEvaluator::silhouetteCurve(const Eigen::VectorXd& e, co
   for (std::size_t l = 0; l < lines.size(); ++l) {
     cosines.clear();
     for (int v : lines[l].vertices) {
-      const int slot = m.slotOfVertex_[v];
-      const Eigen::Vector3d view = positions.col(slot) - cameraCentre;
-      const Eigen::Vector3d n = normals.col(slot);
+      const auto column = state.col(m.slotOfVertex_[v]);
+      const Eigen::Vector3f view = column.head<3>() - cameraCentre;
+      const Eigen::Vector3f n = column.tail<3>();
       cosines.push_back(n.dot(view) / std::sqrt(n.squaredNorm() * view.squaredNorm()));
     }
     const int best = lines[l].vertices[contour::silhouetteIndex(cosines)];
     chosenVertices[l] = best;
-    curve.col(l) = project(R * positions.col(m.slotOfVertex_[best]) + pose.translation, camera);
+    curve.col(l) = project(R * vertexPosition(best, e) + pose.translation, camera);
   }
   return curve;
 }

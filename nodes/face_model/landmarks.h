@@ -123,6 +123,7 @@ class LandmarkEvaluator {
   Eigen::VectorXd identity_;
   Eigen::Matrix3Xd slotPositions_;  // neutral + I·u at the model's landmark slots
   Eigen::Matrix3Xd slotNormals_;    // linearised raw normal of neutral + I·u there
+  Eigen::MatrixXf slotSilhouetteState_;  // 6 x slots: both of the above, single precision
 };
 
 }  // namespace dde::face
