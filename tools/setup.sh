@@ -41,3 +41,4 @@ fi
 
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDDE_SANITIZE="$sanitize"
 cmake --build "$build_dir" -j "$(nproc)"
+"$build_dir/dde" model build --out "$build_dir/face_model.ddem"  # the face model (nodes/face_model) from ICT-FaceKit

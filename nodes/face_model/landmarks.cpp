@@ -82,7 +82,15 @@ Eigen::Matrix2Xd LandmarkEvaluator::silhouetteCurve(const Eigen::VectorXd& e, co
   // Positions and normals at every cached vertex for this expression, in model space; the
   // camera centre in model space turns N·V into a model-space product.
   Eigen::MatrixXf state = slotSilhouetteState_;
-  if (e.size() > 0) state.reshaped() += m.slotExpressionSilhouetteRows_ * e.cast<float>();
+  // A sparse e (most weights at their bound 0) goes column by column, skipping the zeros; a
+  // dense one through one matrix-vector product (measured faster beyond about a third).
+  const Eigen::Index nonZero = (e.array() != 0.0).count();
+  if (nonZero * 3 > e.size()) {
+    state.reshaped() += m.slotExpressionSilhouetteRows_ * e.cast<float>();
+  } else {
+    for (Eigen::Index j = 0; j < e.size(); ++j)
+      if (e[j] != 0.0) state.reshaped() += static_cast<float>(e[j]) * m.slotExpressionSilhouetteRows_.col(j);
+  }
   const Eigen::Matrix3d R = pose.rotation.normalized().toRotationMatrix();
   const Eigen::Vector3f cameraCentre = (-R.transpose() * pose.translation).cast<float>();
 

@@ -31,11 +31,14 @@ const FaceModel& model() {
   return loaded;
 }
 
+// A turned head with a two-expression face, or (dense) every expression at 0.1-0.5: the
+// silhouette search skips expressions at exactly 0.
 struct Frame {
   Eigen::VectorXd e = Eigen::VectorXd::Zero(53);
   RigidPose pose;
   Camera camera;
-  Frame() {
+  explicit Frame(bool dense = true) {
+    if (dense) e = Eigen::VectorXd::LinSpaced(53, 0.1, 0.5);
     e[model().expressionIndex("jawOpen")] = 0.3;
     e[model().expressionIndex("mouthSmile_L")] = 0.5;
     pose.rotation = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(-0.1, Eigen::Vector3d::UnitX());
@@ -46,10 +49,10 @@ struct Frame {
 
 void BM_LandmarksWithContourUpdate(benchmark::State& state) {
   const LandmarkEvaluator evaluator(model(), Eigen::VectorXd::Constant(model().identityCount(), 0.3));
-  const Frame frame;
+  const Frame frame(state.range(0) != 0);
   for (auto _ : state) benchmark::DoNotOptimize(evaluator.evaluate(frame.e, frame.pose, frame.camera));
 }
-BENCHMARK(BM_LandmarksWithContourUpdate);
+BENCHMARK(BM_LandmarksWithContourUpdate)->ArgName("dense")->Arg(0)->Arg(1);
 
 void BM_LandmarksFrozenContour(benchmark::State& state) {
   const LandmarkEvaluator evaluator(model());
