@@ -23,7 +23,8 @@
 // A subgraph file has the same form plus `inputs:` and `outputs:`, mapping the tags the
 // includer sees to inner ports:  `inputs: {IN: first.IN}`, `outputs: {OUT: last.OUT}`
 // (an input may map to a list of inner ports). Its nodes are named `<include name>/<name>`;
-// the include entry's `params` set inner parameters as `inner_node.param: value`.
+// the include entry's `params` set inner parameters as `inner_node.param: value`, and the
+// command line as `--set <include name>/<name>.param=value`.
 //
 // Validation collects every error before anything runs, each as `file:line:column: message`.
 #pragma once
@@ -56,7 +57,9 @@ struct NodeSpec {
   NodeParams params;  // every declared parameter, defaults filled in
   bool async = false;
   int concurrency = 1;  // 0: unlimited (parallel nodes only)
-  int queueSize = 4;    // async nodes: inputs waiting while the node is busy
+  // Async nodes: inputs waiting while the node is busy. 4: a few keyframes' worth for a slow
+  // learner; anything older than that is stale by the time it would run.
+  int queueSize = 4;
   SourceLocation where;
 };
 
@@ -69,6 +72,8 @@ struct EdgeSpec {
 
 struct GraphSpec {
   std::filesystem::path file;
+  // 4: one frame per stage of the tracking pipeline in architecture.md (capture, detect,
+  // regress, postprocess); graphs with wide parallel stages raise it.
   int maxInFlight = 4;
   std::vector<NodeSpec> nodes;
   std::vector<EdgeSpec> edges;

@@ -409,9 +409,12 @@ class GraphLoader {
     if (const YAML::Node inputs = root["inputs"]; inputs && inputs.IsMap()) {
       for (auto it = inputs.begin(); it != inputs.end(); ++it) {
         auto& refs = interface.inputs[it->first.as<std::string>()];
+        const YAML::Node mapped = it->second;  // keep the node alive while iterating it
         std::vector<YAML::Node> values;
-        if (it->second.IsSequence()) for (const auto& v : it->second) values.push_back(v);
-        else values.push_back(it->second);
+        if (mapped.IsSequence())
+          for (const auto& v : mapped) values.push_back(v);
+        else
+          values.push_back(mapped);
         for (const auto& value : values) {
           PortRef ref;
           if (!refOf(value, ref, false)) continue;

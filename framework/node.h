@@ -138,7 +138,7 @@ class ProcessContext {
   ProcessContext(const NodeContract& contract, std::string_view nodeName, Timestamp timestamp,
                  std::span<const Packet> inputs, std::span<Packet> outputs);
 
-  const std::string_view nodeName() const { return nodeName_; }
+  std::string_view nodeName() const { return nodeName_; }
   Timestamp timestamp() const { return timestamp_; }
 
   // Whether input TAG holds a packet at this call.

@@ -68,6 +68,8 @@ class GraphRunner::Impl {
   }
 
   RunResult run() {
+    if (ran_) throw std::logic_error("GraphRunner::run() called twice; make a new runner");
+    ran_ = true;
     const auto start = Clock::now();
     RunResult result;
     computeOrder();
@@ -97,18 +99,10 @@ class GraphRunner::Impl {
     result.stopped = stop_.load() && !failed_;
     result.frames = static_cast<std::int64_t>(nextSeq_);
     result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-    for (const auto& node : nodes_) {
-      NodeStats s;
-      s.name = node.spec->name;
-      s.type = node.spec->type->name;
-      s.packetsIn = node.packetsIn.load();
-      s.packetsOut = node.packetsOut.load();
-      s.drops = node.drops.load();
-      s.calls = node.calls.load();
-      s.p50Ms = node.latency.quantile(0.5) / 1e6;
-      s.p99Ms = node.latency.quantile(0.99) / 1e6;
-      result.stats.push_back(s);
-    }
+    for (const auto& node : nodes_)
+      result.stats.push_back(NodeStats{node.spec->name, node.spec->type->name, node.packetsIn.load(),
+                                       node.packetsOut.load(), node.drops.load(), node.calls.load(),
+                                       node.latency.quantile(0.5) / 1e6, node.latency.quantile(0.99) / 1e6});
     return result;
   }
 
@@ -454,6 +448,7 @@ class GraphRunner::Impl {
   flow::input_node<Frame>* source_ = nullptr;
   flow::limiter_node<Frame>* limiter_ = nullptr;
   int terminalCount_ = 0;
+  bool ran_ = false;
 
   // The source runs serially (input_node), so these need no lock.
   std::uint64_t nextSeq_ = 0;

@@ -18,6 +18,14 @@ TEST(NodeRunner, AddKeepsTimestampsAndAddsTheAmount) {
   EXPECT_EQ(runner.processCalls(), 3);
 }
 
+TEST(NodeRunner, TheExampleInNodeHWorks) {
+  NodeRunner runner("Scale", {{"factor", "3"}});
+  runner.push<std::int64_t>("IN", 2, 0).push<std::int64_t>("IN", -1, 7);
+  runner.run();
+  EXPECT_EQ(runner.values<std::int64_t>("OUT"), (std::vector<std::int64_t>{6, -3}));
+  EXPECT_EQ(runner.timestamps("OUT"), (std::vector<Timestamp>{0, 7}));
+}
+
 TEST(NodeRunner, ProcessesTimestampsInOrderWhateverThePushOrder) {
   NodeRunner runner("Add", {{"amount", "0"}});
   runner.push<std::int64_t>("IN", 30, 30).push<std::int64_t>("IN", 10, 10).push<std::int64_t>("IN", 20, 20);

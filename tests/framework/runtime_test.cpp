@@ -145,7 +145,7 @@ TEST(Runtime, BackEdgeDeliversTheLatestValueWithoutBlocking) {
   TempDir dir;
   const auto file = dir.write("g.yaml",
                               "nodes:\n"
-                              "  - {name: source, type: Counter, params: {count: 400, rate: 2000}}\n"
+                              "  - {name: source, type: Counter, params: {count: 400, rate: 1000}}\n"
                               "  - {name: fb, type: TestFeedback}\n"
                               "  - {name: slow, type: Sleep, async: true, queue: 1, params: {delay_ms: 20}}\n"
                               "  - {name: sink, type: Count, params: {expect: 400, print: false}}\n"
@@ -175,7 +175,7 @@ TEST(Runtime, BackEdgeDeliversTheLatestValueWithoutBlocking) {
     // The value is the slow node's latest result: from an earlier frame, never going back.
     EXPECT_LT(latest.timestamp(), frames.packets[i].timestamp());
     EXPECT_GE(latest.timestamp(), previous);
-    EXPECT_EQ(latest.get<std::int64_t>(), latest.timestamp() * 2000 / 1000000);  // Counter's value at that time
+    EXPECT_EQ(latest.get<std::int64_t>(), latest.timestamp() / 1000);  // Counter's value at that time
     previous = latest.timestamp();
     distinct.insert(latest.get<std::int64_t>());
   }

@@ -26,6 +26,27 @@ std::atomic<int>& parallelProbePeak() {
 
 namespace {
 
+// The example at the top of framework/node.h, verbatim, so it is known to compile and work.
+class ScaleNode : public dde::Node {
+ public:
+  static void contract(dde::NodeContract& c) {
+    c.summary("multiplies integers by a factor")
+        .input<std::int64_t>("IN", "the numbers")
+        .output<std::int64_t>("OUT", "IN times factor")
+        .param<std::int64_t>("factor", 2, "the multiplier")
+        .parallel();                        // process() is thread-safe
+  }
+  void open(const dde::NodeParams& params) override {
+    factor_ = params.get<std::int64_t>("factor");
+  }
+  void process(dde::ProcessContext& ctx) override {
+    ctx.emit("OUT", ctx.get<std::int64_t>("IN") * factor_);  // timestamp of the input
+  }
+ private:
+  std::int64_t factor_ = 1;
+};
+DDE_NODE(Scale, ScaleNode);
+
 // Forwards IN after 1 ms, recording how many calls overlap.
 template <bool Parallel>
 class ConcurrencyProbeNode : public Node {

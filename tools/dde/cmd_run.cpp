@@ -21,7 +21,9 @@ extern "C" void onInterrupt(int) {
 int runRun(const std::vector<std::string>& args) {
   dde::cli::ArgParser parser("dde run",
                              "Validate a YAML graph and run it until its source ends. Ctrl-C stops the run\n"
-                             "cleanly: frames in flight finish and every node is closed.");
+                             "cleanly: frames in flight finish and every node is closed (a second Ctrl-C\n"
+                             "ends the process at once). Nodes inside an included subgraph are named\n"
+                             "INCLUDE/NODE, e.g. --set stage1/work.delay_ms=2.");
   parser.positional("GRAPH", "the YAML graph file");
   parser.option("set", "NODE.PARAM=VALUE", "override a node parameter (repeatable), e.g. --set source.count=50");
   parser.flag("stats", "print per-node statistics (packets, drops, process time p50/p99) at the end");
