@@ -1,0 +1,5 @@
+# Fitting DDE unknowns (f, u; e, R, t, D) to 2D landmarks (paper §4.1), the fit cache the
+# regressor's trainer reads, and the statistics/contact sheet of `dde fit`.
+dde_module(fitting
+  SOURCES fitting.cpp fit_cache.cpp fit_report.cpp
+  LINK dde_face_model dde_dataset dde_framework Eigen3::Eigen ${OpenCV_LIBS})

@@ -1,0 +1,1 @@
+dde_test(fitting_test SOURCES fitting_test.cpp MODULES dde_fitting LINK dde_framework TIMEOUT 300)
