@@ -1,6 +1,7 @@
 #include "nodes/face_model/face_model.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdint>
@@ -233,30 +234,28 @@ void FaceModel::prepareLandmarkData() {
     slotExpressionDeltas_.middleRows<3>(3 * s) = expressionBasis_.middleRows<3>(3 * v).cast<double>();
   }
 
-  // Incident triangles of each slot vertex.
-  std::vector<std::vector<int>> incident(slots);
+  // Each slot vertex's incident triangles, flattened: (slot, a, b, c).
+  std::vector<std::array<int, 4>> incident;
   for (Eigen::Index t = 0; t < triangles_.cols(); ++t)
     for (int k = 0; k < 3; ++k)
-      if (const int slot = slotOfVertex_[triangles_(k, t)]; slot >= 0) incident[slot].push_back(static_cast<int>(t));
+      if (const int slot = slotOfVertex_[triangles_(k, t)]; slot >= 0)
+        incident.push_back({slot, triangles_(0, t), triangles_(1, t), triangles_(2, t)});
 
-  // Raw normal of each slot vertex for positions neutral + delta (delta: one basis column).
-  const Eigen::MatrixXd neutralPositions = neutral_.cast<double>();
+  // Raw normal of each slot vertex for positions neutral + delta (delta: one basis column),
+  // in single precision: it runs 1 + N + 53 times at every load.
+  const float* neutral = neutral_.data();
   auto slotNormals = [&](const float* delta) {
-    Eigen::Matrix3Xd normals(3, slots);
+    Eigen::Matrix3Xf normals = Eigen::Matrix3Xf::Zero(3, slots);
     auto position = [&](int v) {
-      Eigen::Vector3d p = neutralPositions.col(v);
-      if (delta) p += Eigen::Vector3f(delta[3 * v], delta[3 * v + 1], delta[3 * v + 2]).cast<double>();
+      Eigen::Vector3f p(neutral[3 * v], neutral[3 * v + 1], neutral[3 * v + 2]);
+      if (delta) p += Eigen::Vector3f(delta[3 * v], delta[3 * v + 1], delta[3 * v + 2]);
       return p;
     };
-    for (int s = 0; s < slots; ++s) {
-      Eigen::Vector3d n = Eigen::Vector3d::Zero();
-      for (int t : incident[s]) {
-        const Eigen::Vector3d a = position(triangles_(0, t));
-        n += (position(triangles_(1, t)) - a).cross(position(triangles_(2, t)) - a);
-      }
-      normals.col(s) = n;
+    for (const auto& [slot, a, b, c] : incident) {
+      const Eigen::Vector3f pa = position(a);
+      normals.col(slot) += (position(b) - pa).cross(position(c) - pa);
     }
-    return normals;
+    return Eigen::Matrix3Xd(normals.cast<double>());
   };
   slotNeutralNormals_ = slotNormals(nullptr);
   slotIdentityNormalDeltas_.resize(3 * slots, identityCount());
