@@ -119,8 +119,8 @@ class FaceModel {
 
   // Fraction of the identity variance of the 68 landmark positions (frontal ones) that the
   // first n modes of the ICT folder explain, n = 1..100, measured at build time (u ~ N(0,1)
-  // makes mode i's variance |I_i restricted to the landmarks|²). Empty for loaded files that
-  // did not store it.
+  // makes mode i's variance |I_i restricted to the landmarks|²); stored in the model file.
+  // Entry n-1 is the figure for keeping n modes (75 modes: 99.2%).
   const std::vector<double>& landmarkVarianceExplained() const { return landmarkVarianceExplained_; }
 
  private:

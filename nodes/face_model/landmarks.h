@@ -5,13 +5,19 @@
 //                                                      caller's: DDE adds it to s_k)
 //
 // The internal landmarks 17-67 sit at fixed vertices. The contour landmarks 0-16 follow the
-// silhouette: each candidate line (FaceModel::contourLines) contributes its vertex with the
-// smallest |N·V| (N the vertex normal, V the unit view ray from the camera centre), the chosen
-// vertices joined in line order form the silhouette curve, which is projected and sampled at
-// the model's fixed arc-length fractions. A sample falls between two chosen vertices: it is
-// bound to both with an interpolation weight (LandmarkBinding), so a landmark moves smoothly.
-// Normals under identity/expression use the linearised normal of each shape (exact for the
-// neutral and each single shape; the vertex choice is all they decide).
+// silhouette: each candidate line (FaceModel::contourLines, vertices ordered from the front
+// of the face outwards) contributes the vertex with the smallest |N·V| (N the vertex normal,
+// V the view ray from the camera centre) among those up to and including its first
+// back-facing vertex, so a hidden fold farther out (under the jaw, towards the neck) is
+// never taken. The chosen vertices joined in line order form the silhouette curve, which is
+// projected and sampled at the model's fixed arc-length fractions (arc length measured on
+// the curve smoothed 1-2-1, so a zig-zag between neighbouring lines does not shift the
+// samples). A sample falls between two chosen vertices: it is bound to both with an
+// interpolation weight (LandmarkBinding). Normals under identity/expression use the
+// linearised normal of each shape (exact for the neutral and each single shape; they only
+// decide the vertex choice). Where the true silhouette lies beyond a line's last candidate
+// (the near side of a head turned more than about 25°: ICT's narrow face area ends in front
+// of the ear) the line gives its last candidate.
 //
 // The vertex choice can be frozen: pass the LandmarkBindings of an earlier evaluate() (the
 // regressor's training pairs keep theirs). Jacobians are always taken with the bindings held

@@ -12,6 +12,7 @@
 
 #include "nodes/face_model/arkit.h"
 #include "nodes/face_model/face_model.h"
+#include "nodes/face_model/ict_folder.h"
 #include "nodes/face_model/landmarks.h"
 #include "tests/face_model/test_model.h"
 
@@ -468,6 +469,31 @@ TEST_F(ModelFileTest, BuildNamesTheMissingOrBrokenInput) {
     EXPECT_NE(message.find("vertices"), std::string::npos) << message;
   }
   EXPECT_THROW(FaceModel::build(defaultIctFolder(), 0), ModelError);
+}
+
+TEST_F(ModelFileTest, ObjReaderTakesOriginalIctFilesWithUvsAndNormals) {
+  // ICT's original FaceXModel OBJs carry vt/vn lines and v/vt/vn faces; this project's
+  // shape files only v lines. Both must read the same.
+  const auto path = file("original.obj");
+  std::ofstream(path) << "# comment\nv 1 2 3\nvt 0.5 0.5\nv 4 5 6\r\nvn 0 0 1\nv -1 -2 -3.5e-1\nv 0 0 1\n"
+                         "f 1/1/1 2/2/1 3/3/1 4/4/1\nf -1//1 -2//1 -3//1\ng part\nf 1 2 3\n";
+  const ict::ObjGeometry geometry = ict::readObj(path, 3, 2);
+  EXPECT_EQ(geometry.totalVertexCount, 4);
+  ASSERT_EQ(geometry.vertices.cols(), 3);
+  EXPECT_EQ(geometry.vertices.col(1), Eigen::Vector3d(4, 5, 6));
+  EXPECT_EQ(geometry.vertices.col(2), Eigen::Vector3d(-1, -2, -0.35));
+  ASSERT_EQ(geometry.polygons.size(), 2u);
+  EXPECT_EQ(geometry.polygons[0], (std::vector<int>{0, 1, 2, 3}));
+  EXPECT_EQ(geometry.polygons[1], (std::vector<int>{3, 2, 1}));
+  // A malformed vertex line is named with its line number.
+  const auto broken = file("broken.obj");
+  std::ofstream(broken) << "v 1 2 3\nv 1 x 3\n";
+  try {
+    ict::readObj(broken, 2, 0);
+    FAIL() << "expected a ModelError";
+  } catch (const ModelError& error) {
+    EXPECT_NE(std::string(error.what()).find("broken.obj' line 2"), std::string::npos) << error.what();
+  }
 }
 
 TEST(Arkit, MapsTheModelsExpressionsToTheFiftyTwoNames) {
