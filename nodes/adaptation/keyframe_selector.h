@@ -17,7 +17,7 @@ struct KeyframeSelectorOptions {
                                   // near-frontal "look at yourself" start
   double energyKept = 0.95;       // paper: the last 5% of eigenvectors by energy are dropped
   double acceptThreshold = 0.1;   // paper: 0.1
-  int maxFrames = 200;            // bounds adaptation's cost; the paper saw < 50 in practice
+  int maxFrames = 60;             // bounds adaptation's cost; the paper saw < 50 in practice
 };
 
 class KeyframeSelector {

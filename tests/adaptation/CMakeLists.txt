@@ -1,1 +1,1 @@
-dde_test(adaptation_test SOURCES keyframe_selector_test.cpp MODULES dde_adaptation TIMEOUT 60)
+dde_test(adaptation_test SOURCES keyframe_selector_test.cpp dem_adapter_test.cpp MODULES dde_adaptation TIMEOUT 300)
