@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include "framework/node.h"
+#include "framework/paths.h"
 #include "nodes/capture/frame.h"
 #include "nodes/capture/v4l2_camera.h"
 
@@ -37,13 +38,13 @@ class VideoFileNode : public Node {
   static void contract(NodeContract& c) {
     c.summary("reads the frames of a video file (anything FFmpeg decodes)")
         .output<VideoFrame>("FRAME", "the decoded BGR frames")
-        .requiredParam<std::string>("path", "the video file; a relative path is taken from the working folder")
+        .requiredParam<std::string>("path", "the video file (relative to the working folder; ${DDE_DATA_DIR} names the data folder)")
         .param<std::int64_t>("loops", 1, "how many times to play the file (soak runs loop it)")
         .param<std::int64_t>("max_frames", 0, "stop after this many frames; 0 means no limit")
         .param<std::int64_t>("max_width", 0, "scale frames down to this width; 0 keeps the size");
   }
   void open(const NodeParams& params) override {
-    path_ = params.get<std::string>("path");
+    path_ = expandDataDir(params.get<std::string>("path"));
     loops_ = params.get<std::int64_t>("loops");
     maxFrames_ = params.get<std::int64_t>("max_frames");
     maxWidth_ = static_cast<int>(params.get<std::int64_t>("max_width"));
@@ -103,12 +104,12 @@ class ImageSequenceNode : public Node {
   static void contract(NodeContract& c) {
     c.summary("reads a folder of images, or the files a glob names, in name order")
         .output<VideoFrame>("FRAME", "the images as BGR frames")
-        .requiredParam<std::string>("path", "a folder, or a glob pattern such as 'shots/*.png'")
+        .requiredParam<std::string>("path", "a folder, or a glob pattern such as 'shots/*.png' (${DDE_DATA_DIR} names the data folder)")
         .param<double>("fps", 25.0, "frame rate used for the timestamps")
         .param<std::int64_t>("max_width", 0, "scale images down to this width; 0 keeps the size");
   }
   void open(const NodeParams& params) override {
-    const std::string path = params.get<std::string>("path");
+    const std::string path = expandDataDir(params.get<std::string>("path"));
     fps_ = params.get<double>("fps");
     maxWidth_ = static_cast<int>(params.get<std::int64_t>("max_width"));
     if (fps_ <= 0) throw std::invalid_argument("fps must be positive, got " + std::to_string(fps_));
