@@ -1,6 +1,7 @@
 #include "framework/runtime.h"
 
 #include <oneapi/tbb/flow_graph.h>
+#include <oneapi/tbb/task_arena.h>
 
 #include <chrono>
 #include <condition_variable>
@@ -8,6 +9,7 @@
 #include <deque>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
@@ -84,12 +86,15 @@ class GraphRunner::Impl {
       opened.push_back(index);
     }
     if (!failed_) {
-      build();
-      for (auto& node : nodes_)
-        if (node.spec->async) node.worker = std::thread([this, &node] { asyncWorker(node); });
-      if (!source_) throw std::logic_error("graph has no source");
-      source_->activate();
-      graph_flow_.wait_for_all();
+      arena_.execute([&] {
+        flowGraph_.emplace();  // in arena_, so every task of this graph runs there
+        build();
+        for (auto& node : nodes_)
+          if (node.spec->async) node.worker = std::thread([this, &node] { asyncWorker(node); });
+        if (!source_) throw std::logic_error("graph has no source");
+        source_->activate();
+        flowGraph_->wait_for_all();
+      });
       stopWorkers();
     }
     for (int index : opened) guard(nodes_[index], "close", [&] { nodes_[index].impl->close(); });
@@ -199,7 +204,7 @@ class GraphRunner::Impl {
       if (edge.back) {
         auto key = std::make_pair(edge.fromNode, edge.fromPort);
         if (!overwrites.count(key)) {
-          overwrites[key] = &own<Overwrite>(graph_flow_);
+          overwrites[key] = &own<Overwrite>(*flowGraph_);
           nodes_[edge.fromNode].backOutputs[edge.fromPort] = overwrites[key];
         }
         slot.latest = overwrites[key];
@@ -234,7 +239,7 @@ class GraphRunner::Impl {
     for (int index : order_) connectInputs(nodes_[index]);
 
     auto& done = own<flow::function_node<Frame, flow::continue_msg>>(
-        graph_flow_, flow::unlimited, [this](const Frame& frame) {
+        *flowGraph_, flow::unlimited, [this](const Frame& frame) {
           if (frame.token && frame.token->remaining.fetch_sub(1) == 1) limiter_->decrementer().try_put(flow::continue_msg());
           return flow::continue_msg();
         });
@@ -244,10 +249,10 @@ class GraphRunner::Impl {
 
   void buildNode(RuntimeNode& node) {
     if (node.contract->isSource()) {
-      source_ = &own<flow::input_node<Frame>>(graph_flow_, [this, &node](tbb::flow_control& control) {
+      source_ = &own<flow::input_node<Frame>>(*flowGraph_, [this, &node](tbb::flow_control& control) {
         return runSource(node, control);
       });
-      limiter_ = &own<flow::limiter_node<Frame>>(graph_flow_, static_cast<std::size_t>(graph_.maxInFlight));
+      limiter_ = &own<flow::limiter_node<Frame>>(*flowGraph_, static_cast<std::size_t>(graph_.maxInFlight));
       flow::make_edge(*source_, *limiter_);
       node.exit = limiter_;
       return;
@@ -258,7 +263,7 @@ class GraphRunner::Impl {
     node.mayReorder = parallel;
     flow::receiver<Frame>* body = nullptr;
     if (node.spec->async) {
-      auto& async = own<AsyncNode>(graph_flow_, flow::unlimited,
+      auto& async = own<AsyncNode>(*flowGraph_, flow::unlimited,
                                    [this, &node](const Frame& frame, AsyncNode::gateway_type&) {
                                      enqueue(node, frame);
                                    });
@@ -268,12 +273,12 @@ class GraphRunner::Impl {
       std::size_t concurrency = flow::serial;
       if (parallel) concurrency = node.spec->concurrency == 0 ? std::size_t(flow::unlimited) : std::size_t(node.spec->concurrency);
       auto& function = own<flow::function_node<Frame, Frame>>(
-          graph_flow_, concurrency, [this, &node](const Frame& frame) { return runNode(node, frame); });
+          *flowGraph_, concurrency, [this, &node](const Frame& frame) { return runNode(node, frame); });
       node.exit = &function;
       body = &function;
     }
     if (reorderedInput && !parallel) {
-      auto& sequencer = own<flow::sequencer_node<Frame>>(graph_flow_, [](const Frame& frame) {
+      auto& sequencer = own<flow::sequencer_node<Frame>>(*flowGraph_, [](const Frame& frame) {
         return static_cast<std::size_t>(frame.seq);
       });
       flow::make_edge(sequencer, *body);
@@ -288,9 +293,9 @@ class GraphRunner::Impl {
     if (node.producers.empty()) return;
     flow::sender<Frame>* stream = nodes_[node.producers[0]].exit;
     for (std::size_t i = 1; i < node.producers.size(); ++i) {
-      auto& join = own<Join>(graph_flow_, seqOf, seqOf);
+      auto& join = own<Join>(*flowGraph_, seqOf, seqOf);
       auto& merge = own<flow::function_node<std::tuple<Frame, Frame>, Frame>>(
-          graph_flow_, flow::unlimited, [](const std::tuple<Frame, Frame>& pair) {
+          *flowGraph_, flow::unlimited, [](const std::tuple<Frame, Frame>& pair) {
             Frame merged = std::get<0>(pair);
             const auto& more = std::get<1>(pair).packets;
             merged.packets.insert(merged.packets.end(), more.begin(), more.end());
@@ -441,7 +446,10 @@ class GraphRunner::Impl {
   }
 
   const GraphSpec& graph_;
-  flow::graph graph_flow_;
+  // One thread more than the cores: a source waiting for its next frame (a camera, a paced
+  // Counter) holds a thread while it blocks, and must not leave a core idle.
+  tbb::task_arena arena_{static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) + 1};
+  std::optional<flow::graph> flowGraph_;  // built in run(), inside arena_; outlives owned_
   std::vector<std::unique_ptr<flow::graph_node>> owned_;
   std::deque<RuntimeNode> nodes_;  // stable addresses: TBB bodies hold references
   std::vector<int> order_;
