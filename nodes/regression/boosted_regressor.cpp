@@ -29,7 +29,7 @@ Eigen::VectorXd BoostedRegressor::apply(const cv::Mat& gray, const ShapePlacemen
   return estimate;
 }
 
-void quantiseFernOutputs(Eigen::Ref<Eigen::MatrixXf> rows, OutputCoding coding) {
+void quantiseFernOutputs(Eigen::Ref<OutputRows> rows, OutputCoding coding) {
   if (coding == OutputCoding::Float32) return;
   const float levels = coding == OutputCoding::Int16 ? 32767.0f : 127.0f;
   const float peak = rows.cwiseAbs().maxCoeff();
@@ -41,7 +41,7 @@ void quantiseFernOutputs(Eigen::Ref<Eigen::MatrixXf> rows, OutputCoding coding) 
 namespace {
 
 template <class Code>
-void writeCoded(BinaryWriter& out, const Eigen::MatrixXf& outputs, int ferns, int bins, float levels) {
+void writeCoded(BinaryWriter& out, const OutputRows& outputs, int ferns, int bins, float levels) {
   const int width = static_cast<int>(outputs.cols());
   for (int f = 0; f < ferns; ++f) {
     const auto rows = outputs.middleRows(static_cast<Eigen::Index>(f) * bins, bins);
@@ -54,7 +54,7 @@ void writeCoded(BinaryWriter& out, const Eigen::MatrixXf& outputs, int ferns, in
 }
 
 template <class Code>
-void readCoded(BinaryReader& in, Eigen::MatrixXf& outputs, int ferns, int bins) {
+void readCoded(BinaryReader& in, OutputRows& outputs, int ferns, int bins) {
   for (int f = 0; f < ferns; ++f) {
     const float scale = in.get<float>("fern output scale");
     for (int b = 0; b < bins; ++b)

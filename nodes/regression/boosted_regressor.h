@@ -39,7 +39,9 @@ class Stage {
   TriangleIndexedFeatures features;
   std::vector<Fern> ferns;
   Eigen::MatrixXf basis;    // target dimension × basis dimension (orthonormal columns)
-  Eigen::MatrixXf outputs;  // (ferns × bins) × basis dimension, row = fern * bins + bin
+  // (ferns × bins) × basis dimension, row = fern * bins + bin; row-major so that a bin's
+  // output is contiguous (the runtime reads one row per fern).
+  Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> outputs;
   int depth = 0;
 
   int bins() const { return 1 << depth; }
@@ -70,6 +72,7 @@ class BoostedRegressor {
 
 // Rounds bin outputs to what `coding` stores, one scale per fern (training applies the
 // rounded outputs, so training and the loaded model agree exactly).
-void quantiseFernOutputs(Eigen::Ref<Eigen::MatrixXf> fernRows, OutputCoding coding);
+using OutputRows = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+void quantiseFernOutputs(Eigen::Ref<OutputRows> fernRows, OutputCoding coding);
 
 }  // namespace dde::regression

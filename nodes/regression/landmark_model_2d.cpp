@@ -140,6 +140,12 @@ Points2d LandmarkModel2d::predict(const cv::Mat& gray, const cv::Rect2d& box, in
   return placeInBox(medianShape(results), box);
 }
 
+Points2d LandmarkModel2d::predictReboxed(const cv::Mat& gray, const cv::Rect2d& box, int passes, int guesses) const {
+  Points2d points = predict(gray, box, guesses);
+  for (int pass = 1; pass < passes; ++pass) points = predict(gray, boundingBox(points), guesses);
+  return points;
+}
+
 Points2d LandmarkModel2d::initialShape(const cv::Rect2d& box, int guesses) const {
   const int count = guessCount(*this, guesses);
   return placeInBox(medianShape({initialGuesses.begin(), initialGuesses.begin() + count}), box);

@@ -65,7 +65,7 @@ class LandmarkModel2d {
   BoostedRegressor regressor;
   std::shared_ptr<const Eigen::VectorXd> meanShape;  // box-normalised
   std::vector<Eigen::VectorXd> initialGuesses;        // box-normalised training shapes
-  int defaultGuesses = 5;                             // ESR uses 5 at test time
+  int defaultGuesses = 10;                            // ESR uses 5; 10 measured better here
   DetectorBoxMapping detectorMapping;
   std::uint64_t trainingFingerprint = 0;              // hash of config + training image names
 
@@ -73,6 +73,10 @@ class LandmarkModel2d {
   // Landmarks of the face in `box` (landmark-box convention) of a CV_8UC1 image, from
   // `guesses` initial guesses (−1: defaultGuesses; at most initialGuesses.size()).
   Points2d predict(const cv::Mat& gray, const cv::Rect2d& box, int guesses = -1, int stageCount = -1) const;
+  // For boxes of another convention (a detector's, even after DetectorBoxMapping): predict,
+  // then predict again from the bounding box of that prediction (the training convention),
+  // `passes` times in all.
+  Points2d predictReboxed(const cv::Mat& gray, const cv::Rect2d& box, int passes, int guesses = -1) const;
   // The shape before any regression: the median of the initial guesses placed in the box.
   Points2d initialShape(const cv::Rect2d& box, int guesses = -1) const;
 

@@ -16,11 +16,11 @@ std::uint64_t LandmarkTrainingConfig::fingerprint() const {
   std::ostringstream text;
   const auto& r = regressor;
   // Not the stage count: each stage depends only on the settings and the stages before it,
-  // so a checkpoint of a shorter run is a valid start for a longer one.
+  // so a checkpoint of a shorter run is a valid start for a longer one. Not the runtime
+  // settings either: they do not change the stages.
   text << r.fernsPerStage << ' ' << r.fernDepth << ' ' << r.featurePoints << ' '
        << r.featureSigma << ' ' << r.shrinkageBeta << ' ' << r.basisDimension << ' ' << static_cast<int>(r.coding)
-       << ' ' << r.seed << ' ' << initialGuesses << ' ' << boxJitter << ' ' << mirror << ' ' << maxImages << ' '
-       << storedGuesses << ' ' << runtimeGuesses;
+       << ' ' << r.seed << ' ' << initialGuesses << ' ' << boxJitter << ' ' << mirror << ' ' << maxImages;
   return fnv1a64(text.str());
 }
 

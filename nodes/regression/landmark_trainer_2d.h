@@ -24,10 +24,10 @@ struct LandmarkTrainingConfig {
   int maxImages = 0;          // use only the first N training faces; 0 = all
   bool calibrateDetector = true;  // learn the detector → landmark box mapping (dde train)
   int storedGuesses = 20;     // training shapes kept in the model as test-time guesses
-  int runtimeGuesses = 5;     // guesses used by default at test time (ESR: 5)
+  int runtimeGuesses = 10;    // guesses used by default at test time (ESR: 5; 10 measured better)
 
-  // Hash of every setting that changes the trained stages (not threads/progress, and not
-  // the stage count: a longer run extends a shorter one).
+  // Hash of every setting that changes the trained stages (not threads/progress or the
+  // runtime settings, and not the stage count: a longer run extends a shorter one).
   std::uint64_t fingerprint() const;
 };
 

@@ -51,6 +51,7 @@ TEST(TrainingConfig, FingerprintIgnoresThreadsAndStageCountButNotTheSeed) {
   LandmarkTrainingConfig a, b;
   b.regressor.threads = 7;
   b.regressor.stages = 3;
+  b.runtimeGuesses = 3;
   EXPECT_EQ(a.fingerprint(), b.fingerprint());
   b.regressor.seed = 99;
   EXPECT_NE(a.fingerprint(), b.fingerprint());

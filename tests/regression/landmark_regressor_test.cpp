@@ -146,3 +146,19 @@ TEST(LandmarkRegressor, RejectsUnusableTrainingInput) {
 
 }  // namespace
 }  // namespace dde::regression::testing
+
+namespace dde::regression::testing {
+namespace {
+
+TEST(LandmarkRegressor, ReboxingStartsAgainFromThePredictionsBox) {
+  if (!std::filesystem::exists(dataDir() / "faces")) GTEST_SKIP() << "no data folder";
+  const auto& model = tinyModel();
+  const auto face = loadFaces(dataset::Split::Validation, 1, false).front();
+  const auto box = boundingBox(face.points);
+  const auto once = model.predict(face.gray, box);
+  EXPECT_TRUE(model.predictReboxed(face.gray, box, 1).isApprox(once));
+  EXPECT_TRUE(model.predictReboxed(face.gray, box, 2).isApprox(model.predict(face.gray, boundingBox(once))));
+}
+
+}  // namespace
+}  // namespace dde::regression::testing

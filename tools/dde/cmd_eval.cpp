@@ -62,6 +62,9 @@ int runEval(const std::vector<std::string>& args) {
   parser.option("split", "validation|train|all", "which faces of DIR (the project's fixed split)", "all");
   parser.option("guesses", "N", "initial guesses per face (default: the model's)");
   parser.option("stages", "N", "run only the first N stages (default: all)");
+  parser.option("passes", "N",
+                "regressions per face; each pass after the first starts from the bounding box of the "
+                "previous prediction (default: 1 with --box landmarks, 2 with --box detect)");
   parser.flag("no-dlib", "skip the dlib peer");
   if (auto status = parser.parse(args)) return *status;
   if (!parser.has("images") || !parser.has("out")) {
@@ -79,6 +82,11 @@ int runEval(const std::vector<std::string>& args) {
   }
   const int guesses = parseCount(parser, "guesses"), stages = parseCount(parser, "stages");
   const bool detect = boxMode == "detect";
+  const int passes = parser.has("passes") ? parseCount(parser, "passes") : (detect ? 2 : 1);
+  if (passes > 1 && stages > 0) {
+    std::cerr << "dde eval: --stages and several --passes do not combine\n";
+    return 2;
+  }
 
   const auto model = regression::LandmarkModel2d::load(parser.get("model"));
   if (model.landmarkCount() != dataset::kLandmarkCount)
@@ -118,7 +126,8 @@ int runEval(const std::vector<std::string>& args) {
     }
     if (box) {
       const auto begin = Clock::now();
-      const auto predicted = model.predict(gray, *box, guesses, stages);
+      const auto predicted =
+          passes > 1 ? model.predictReboxed(gray, *box, passes, guesses) : model.predict(gray, *box, guesses, stages);
       mine.seconds += std::chrono::duration<double>(Clock::now() - begin).count();
       ++mine.runs;
       mine.errors.push_back(regression::normalisedMeanError(predicted, truth));

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <iostream>
 
+#include <unistd.h>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -80,14 +82,16 @@ int runTrain(const std::vector<std::string>& args) {
     // a Viola-Jones detection, on the (unmirrored) training faces.
     detection::FaceDetector detector;
     std::vector<std::pair<cv::Rect2d, cv::Rect2d>> pairs;
+    const bool tty = isatty(2);
     for (std::size_t i = 0; i < originals; ++i) {
       const cv::Rect2d labelBox = regression::boundingBox(images[i].points);
       if (auto found = detection::bestOverlapping(detector.detect(images[i].gray), labelBox))
         pairs.emplace_back(*found, labelBox);
       if ((i + 1) % 100 == 0 || i + 1 == originals)
-        std::fprintf(stderr, "\r[train] calibrating the detector box: %zu/%zu faces", i + 1, originals);
+        std::fprintf(stderr, "%s[train] calibrating the detector box: %zu/%zu faces%s", tty ? "\r" : "", i + 1,
+                     originals, tty ? "" : "\n");
     }
-    std::fprintf(stderr, "\n");
+    if (tty) std::fprintf(stderr, "\n");
     model.detectorMapping = regression::DetectorBoxMapping::fit(pairs);
     const auto& m = model.detectorMapping;
     std::fprintf(stderr,
