@@ -1,0 +1,144 @@
+// Output nodes for avatars and animation tools.
+//
+//   VmcSender    streams the face to a VMC receiver (VSeeFace, VNyan, ...) over OSC/UDP (vmc.h).
+//   CsvRecorder  writes a Live Link Face CSV take, one row per frame with a face (live_link_csv.h).
+#include <fcntl.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include "framework/node.h"
+#include "nodes/output/live_link_csv.h"
+#include "nodes/output/select_face.h"
+#include "nodes/output/vmc.h"
+
+namespace dde::output {
+namespace {
+
+// One bundle per sent frame (see vmc.h). Frames without the chosen face send nothing. A send
+// that fails (no network, a full socket buffer) is a counted warning: the first one is
+// logged, then a count at close; sending never stops the graph.
+//   YAML: - {name: vmc, type: VmcSender, params: {host: 127.0.0.1, port: 39539}}
+class VmcSenderNode : public Node {
+ public:
+  static void contract(NodeContract& c) {
+    c.summary("streams blendshapes and head pose to a VMC receiver (VSeeFace, VNyan) over OSC/UDP")
+        .input<tracking::FaceTracks>("TRACKS", "the tracked faces of each frame")
+        .param<std::string>("host", "127.0.0.1", "the receiver's host name or address")
+        .param<std::int64_t>("port", 39539, "the receiver's UDP port (39539: the VMC default)")
+        .param<std::int64_t>("face", -1, "the track id to send; -1: the first face of each frame")
+        .param<std::int64_t>("send_every", 1, "send every Nth frame that has the face (1: all)")
+        .param<bool>("mirror", false, "move the avatar like a mirror image (swap left and right)");
+  }
+  void open(const NodeParams& params) override {
+    const std::string host = params.get<std::string>("host");
+    const std::int64_t port = params.get<std::int64_t>("port");
+    if (port < 1 || port > 65535)
+      throw std::invalid_argument("VmcSender: port " + std::to_string(port) + " is outside 1..65535");
+    if (host.empty()) throw std::invalid_argument("VmcSender: host is empty");
+    face_ = params.get<std::int64_t>("face");
+    sendEvery_ = params.get<std::int64_t>("send_every");
+    if (sendEvery_ < 1)
+      throw std::invalid_argument("VmcSender: send_every is " + std::to_string(sendEvery_) + ", expected 1 or more");
+    mirror_ = params.get<bool>("mirror");
+    target_ = host + ":" + std::to_string(port);
+    client_ = std::make_unique<VmcClient>(host, static_cast<int>(port));
+  }
+  void process(ProcessContext& ctx) override {
+    const tracking::FaceTrack* face = selectFace(ctx.get<tracking::FaceTracks>("TRACKS"), face_);
+    if (!face || framesWithFace_++ % sendEvery_ != 0) return;
+    if (!origin_) origin_ = face->translation;
+    if (!client_->send(face->blendshapes, toVmcHead(*face, *origin_), mirror_) && client_->failed() == 1)
+      spdlog::warn("VmcSender: cannot send to {}: {} (further failures are counted)", target_, client_->lastError());
+  }
+  void close() override {
+    if (client_ && client_->failed() > 0)
+      spdlog::warn("VmcSender: {} of {} frames could not be sent to {}", client_->failed(),
+                   client_->failed() + client_->sent(), target_);
+    client_.reset();
+  }
+
+ private:
+  std::int64_t face_ = -1, sendEvery_ = 1, framesWithFace_ = 0;
+  bool mirror_ = false;
+  std::string target_;
+  std::optional<Eigen::Vector3d> origin_;
+  std::unique_ptr<VmcClient> client_;
+};
+DDE_NODE(VmcSender, VmcSenderNode);
+
+// Writes the header at open and each row with one write(2) as soon as its frame arrives, so
+// a crash loses at most the frame in hand. Frames without the chosen face get no row (a take
+// has no gaps marker; the timecodes show them). A failed write (disk full) stops the run with
+// a message; the rows written before stay a valid CSV.
+//   YAML: - {name: csv, type: CsvRecorder, params: {path: out/take.csv}}
+class CsvRecorderNode : public Node {
+ public:
+  static void contract(NodeContract& c) {
+    c.summary("writes a Live Link Face CSV take: one row per frame with a tracked face")
+        .input<tracking::FaceTracks>("TRACKS", "the tracked faces of each frame")
+        .requiredParam<std::string>("path", "the .csv file to write (its folder is created; an existing file is replaced)")
+        .param<std::int64_t>("fps", 30, "the timecode's frame rate (an integer, as in Live Link Face)")
+        .param<std::int64_t>("face", -1, "the track id to record; -1: the first face of each frame");
+  }
+  void open(const NodeParams& params) override {
+    path_ = params.get<std::string>("path");
+    fps_ = params.get<std::int64_t>("fps");
+    if (fps_ < 1 || fps_ > 1000)
+      throw std::invalid_argument("CsvRecorder: fps is " + std::to_string(fps_) + ", expected 1..1000");
+    face_ = params.get<std::int64_t>("face");
+    const std::filesystem::path parent = std::filesystem::path(path_).parent_path();
+    std::error_code error;
+    if (!parent.empty()) std::filesystem::create_directories(parent, error);
+    fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error("cannot create CSV " + path_ + ": " + std::strerror(errno));
+    writeLine(liveLinkHeader());
+  }
+  void process(ProcessContext& ctx) override {
+    const auto& tracks = ctx.get<tracking::FaceTracks>("TRACKS");
+    const tracking::FaceTrack* face = selectFace(tracks, face_);
+    if (!face) return;
+    writeLine(liveLinkRow(*face, tracks.seconds, static_cast<int>(fps_)));
+    ++rows_;
+  }
+  void close() override {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+  ~CsvRecorderNode() override { close(); }
+
+ private:
+  void writeLine(std::string line) {
+    line += '\n';
+    const char* data = line.data();
+    std::size_t left = line.size();
+    while (left > 0) {
+      const ssize_t written = ::write(fd_, data, left);
+      if (written < 0 && errno == EINTR) continue;
+      if (written < 0) {
+        const int error = errno;
+        // Cut a half-written row off so the file stays a valid CSV.
+        if (::ftruncate(fd_, bytes_) != 0) { /* nothing more to save on a failing disk */ }
+        throw std::runtime_error("cannot write CSV " + path_ + " after " + std::to_string(rows_) +
+                                 " rows: " + std::strerror(error) + " (the rows before are kept)");
+      }
+      data += written;
+      left -= static_cast<std::size_t>(written);
+    }
+    bytes_ += static_cast<off_t>(line.size());
+  }
+
+  std::string path_;
+  std::int64_t fps_ = 30, face_ = -1, rows_ = 0;
+  int fd_ = -1;
+  off_t bytes_ = 0;
+};
+DDE_NODE(CsvRecorder, CsvRecorderNode);
+
+}  // namespace
+}  // namespace dde::output

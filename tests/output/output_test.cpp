@@ -1,0 +1,315 @@
+// The output nodes: VMC bundles received by a real OSC server on loopback (names, argument
+// types, values, order), a sender with nobody listening that never blocks or throws, and
+// the Live Link Face CSV (exact header, one row per tracked frame, values that parse back,
+// a clear error on a full disk).
+#include <gtest/gtest.h>
+#include <lo/lo.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "framework/testing/node_runner.h"
+#include "nodes/output/live_link_csv.h"
+#include "nodes/output/vmc.h"
+
+namespace dde::output {
+namespace {
+
+namespace fs = std::filesystem;
+
+int arkitIndex(std::string_view name) {
+  const auto& names = face::arkitNames();
+  for (int i = 0; i < face::kArkitCount; ++i)
+    if (names[i] == name) return i;
+  throw std::logic_error("no ARKit name " + std::string(name));
+}
+
+tracking::FaceTrack sampleFace(int id, double jawOpen) {
+  tracking::FaceTrack face;
+  face.id = id;
+  face.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX()));  // nods down
+  face.translation = {1.5, -2, 55};
+  face.focal = 600;
+  face.blendshapes[arkitIndex("jawOpen")] = jawOpen;
+  face.blendshapes[arkitIndex("eyeBlinkLeft")] = 0.25;
+  face.blendshapes[arkitIndex("mouthLeft")] = 0.125;
+  return face;
+}
+
+tracking::FaceTracks frameWith(std::int64_t index, std::vector<tracking::FaceTrack> faces) {
+  return {index, index / 30.0, std::move(faces)};
+}
+
+// --- VMC ------------------------------------------------------------------------------
+
+struct Received {
+  std::string path, types;
+  std::string name;              // first argument when it is a string
+  std::vector<float> floats;
+};
+
+// A real OSC server on a free loopback port; collects every message, bundles unpacked.
+class OscReceiver {
+ public:
+  OscReceiver() {
+    server_ = lo_server_new_with_proto(nullptr, LO_UDP, nullptr);
+    if (!server_) throw std::runtime_error("cannot open an OSC server");
+    lo_server_add_method(server_, nullptr, nullptr, &OscReceiver::onMessage, this);
+  }
+  ~OscReceiver() { lo_server_free(server_); }
+  int port() const { return lo_server_get_port(server_); }
+  // Receives until nothing arrives for 200 ms.
+  const std::vector<Received>& drain() {
+    while (lo_server_recv_noblock(server_, 200) > 0) {}
+    return messages_;
+  }
+
+ private:
+  static int onMessage(const char* path, const char* types, lo_arg** argv, int argc, lo_message, void* self) {
+    Received message{path, types, "", {}};
+    for (int i = 0; i < argc; ++i) {
+      if (types[i] == 's' && i == 0) message.name = &argv[i]->s;
+      if (types[i] == 'f') message.floats.push_back(argv[i]->f);
+    }
+    static_cast<OscReceiver*>(self)->messages_.push_back(message);
+    return 0;
+  }
+  lo_server server_ = nullptr;
+  std::vector<Received> messages_;
+};
+
+TEST(VmcSender, ALoopbackReceiverGetsTheValuesThenApplyThenTheHeadBone) {
+  OscReceiver receiver;
+  testing::NodeRunner runner("VmcSender", {{"port", std::to_string(receiver.port())}});
+  runner.push("TRACKS", frameWith(0, {sampleFace(4, 0.75)}), 0);
+  runner.run();
+  const auto& messages = receiver.drain();
+  ASSERT_EQ(messages.size(), 54u);  // 52 values, Apply, Head
+  for (int i = 0; i < face::kArkitCount; ++i) {
+    EXPECT_EQ(messages[i].path, "/VMC/Ext/Blend/Val");
+    EXPECT_EQ(messages[i].types, "sf");
+    EXPECT_EQ(messages[i].name, face::arkitNames()[i]);
+  }
+  EXPECT_EQ(messages[arkitIndex("jawOpen")].floats, std::vector<float>{0.75f});
+  EXPECT_EQ(messages[arkitIndex("eyeBlinkLeft")].floats, std::vector<float>{0.25f});
+  EXPECT_EQ(messages[arkitIndex("tongueOut")].floats, std::vector<float>{0.0f});
+  EXPECT_EQ(messages[52].path, "/VMC/Ext/Blend/Apply");
+  EXPECT_EQ(messages[52].types, "");
+  const Received& head = messages[53];
+  EXPECT_EQ(head.path, "/VMC/Ext/Bone/Pos");
+  EXPECT_EQ(head.types, "sfffffff");
+  EXPECT_EQ(head.name, "Head");
+  ASSERT_EQ(head.floats.size(), 7u);
+  // First frame: at the rest position. A nod down is +x in Unity too (vmc.h).
+  for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(head.floats[k], 0);
+  EXPECT_NEAR(head.floats[3], std::sin(0.1), 1e-6);
+  EXPECT_NEAR(head.floats[4], 0, 1e-6);
+  EXPECT_NEAR(head.floats[5], 0, 1e-6);
+  EXPECT_NEAR(head.floats[6], std::cos(0.1), 1e-6);
+}
+
+TEST(VmcSender, FollowsTheChosenFaceSkipsFramesAndMovesTheHeadInMetres) {
+  OscReceiver receiver;
+  testing::NodeRunner runner("VmcSender", {{"port", std::to_string(receiver.port())}, {"face", "9"}, {"send_every", "2"}});
+  auto moved = sampleFace(9, 0.5);
+  runner.push("TRACKS", frameWith(0, {sampleFace(1, 0.1), sampleFace(9, 0.5)}), 0);  // sent
+  runner.push("TRACKS", frameWith(1, {sampleFace(1, 0.1)}), 1);                      // no face 9
+  runner.push("TRACKS", frameWith(2, {sampleFace(9, 0.6)}), 2);                      // skipped
+  moved.translation += Eigen::Vector3d(10, 20, -5);                                   // cm, camera
+  runner.push("TRACKS", frameWith(3, {moved}), 3);                                    // sent
+  runner.run();
+  const auto& messages = receiver.drain();
+  ASSERT_EQ(messages.size(), 2 * 54u);
+  EXPECT_EQ(messages[arkitIndex("jawOpen")].floats[0], 0.5f);
+  EXPECT_EQ(messages[54 + arkitIndex("jawOpen")].floats[0], 0.5f);
+  // Camera x right / y down / z forward → avatar x -, y -, z - (metres).
+  const auto& head = messages[107].floats;
+  EXPECT_NEAR(head[0], -0.10, 1e-6);
+  EXPECT_NEAR(head[1], -0.20, 1e-6);
+  EXPECT_NEAR(head[2], 0.05, 1e-6);
+}
+
+TEST(VmcSender, MirrorSwapsLeftAndRightAndReflectsTheTurn) {
+  OscReceiver receiver;
+  auto face = sampleFace(0, 0);
+  face.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()));
+  testing::NodeRunner runner("VmcSender", {{"port", std::to_string(receiver.port())}, {"mirror", "true"}});
+  runner.push("TRACKS", frameWith(0, {face}), 0);
+  runner.run();
+  const auto& messages = receiver.drain();
+  ASSERT_EQ(messages.size(), 54u);
+  EXPECT_EQ(messages[arkitIndex("eyeBlinkLeft")].name, "eyeBlinkRight");
+  EXPECT_EQ(messages[arkitIndex("eyeBlinkLeft")].floats[0], 0.25f);
+  EXPECT_EQ(messages[arkitIndex("mouthLeft")].name, "mouthRight");
+  EXPECT_EQ(messages[arkitIndex("jawOpen")].name, "jawOpen");
+  EXPECT_NEAR(messages[53].floats[4], -std::sin(0.15), 1e-6);  // the turn reverses
+}
+
+TEST(VmcSender, NobodyListeningNeverBlocksOrThrows) {
+  int port = 0;
+  {
+    OscReceiver closed;  // a port that was free a moment ago and is closed again
+    port = closed.port();
+  }
+  testing::NodeRunner runner("VmcSender", {{"port", std::to_string(port)}});
+  for (int i = 0; i < 100; ++i) runner.push("TRACKS", frameWith(i, {sampleFace(0, i / 100.0)}), i);
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_NO_THROW(runner.run());
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(2));
+  EXPECT_EQ(runner.processCalls(), 100);
+}
+
+TEST(VmcSender, BadParametersAreClearErrors) {
+  for (const auto& [key, value, message] :
+       {std::tuple{"port", "70000", "VmcSender: port 70000 is outside 1..65535"},
+        std::tuple{"send_every", "0", "VmcSender: send_every is 0, expected 1 or more"},
+        std::tuple{"host", "", "VmcSender: host is empty"}}) {
+    testing::NodeRunner runner("VmcSender", {{key, value}});
+    runner.push("TRACKS", frameWith(0, {}), 0);
+    try {
+      runner.run();
+      ADD_FAILURE() << "expected an error for " << key;
+    } catch (const std::exception& error) {
+      EXPECT_STREQ(error.what(), message);
+    }
+  }
+}
+
+// --- Live Link Face CSV ----------------------------------------------------------------
+
+std::vector<std::string> splitCsv(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream in(line);
+  for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+  return cells;
+}
+
+std::vector<std::string> readLines(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+TEST(LiveLinkCsv, TheHeaderIsLiveLinkFacesColumnList) {
+  EXPECT_EQ(liveLinkHeader(),
+            "Timecode,BlendShapeCount,EyeBlinkLeft,EyeLookDownLeft,EyeLookInLeft,EyeLookOutLeft,EyeLookUpLeft,"
+            "EyeSquintLeft,EyeWideLeft,EyeBlinkRight,EyeLookDownRight,EyeLookInRight,EyeLookOutRight,EyeLookUpRight,"
+            "EyeSquintRight,EyeWideRight,JawForward,JawRight,JawLeft,JawOpen,MouthClose,MouthFunnel,MouthPucker,"
+            "MouthRight,MouthLeft,MouthSmileLeft,MouthSmileRight,MouthFrownLeft,MouthFrownRight,MouthDimpleLeft,"
+            "MouthDimpleRight,MouthStretchLeft,MouthStretchRight,MouthRollLower,MouthRollUpper,MouthShrugLower,"
+            "MouthShrugUpper,MouthPressLeft,MouthPressRight,MouthLowerDownLeft,MouthLowerDownRight,MouthUpperUpLeft,"
+            "MouthUpperUpRight,BrowDownLeft,BrowDownRight,BrowInnerUp,BrowOuterUpLeft,BrowOuterUpRight,CheekPuff,"
+            "CheekSquintLeft,CheekSquintRight,NoseSneerLeft,NoseSneerRight,TongueOut,HeadYaw,HeadPitch,HeadRoll,"
+            "LeftEyeYaw,LeftEyePitch,LeftEyeRoll,RightEyeYaw,RightEyePitch,RightEyeRoll");
+  EXPECT_EQ(splitCsv(liveLinkHeader()).size(), 63u);
+}
+
+TEST(LiveLinkCsv, TimecodesCountFramesAndSubFrames) {
+  EXPECT_EQ(liveLinkTimecode(0, 30), "00:00:00:00.000");
+  EXPECT_EQ(liveLinkTimecode(0.1, 30), "00:00:00:03.000");   // 3 frames, not 2.999...
+  EXPECT_EQ(liveLinkTimecode(1.05, 30), "00:00:01:01.500");  // half-way to frame 2
+  EXPECT_EQ(liveLinkTimecode(3723 + 59.0 / 60, 60), "01:02:03:59.000");
+  EXPECT_EQ(liveLinkTimecode(0.9999999, 30), "00:00:01:00.000");  // rounds up into the next second
+  EXPECT_THROW(liveLinkTimecode(-1, 30), std::invalid_argument);
+}
+
+TEST(LiveLinkCsv, HeadAnglesFollowTheDocumentedSigns) {
+  auto angles = [](const Eigen::Vector3d& axis, double angle) {
+    return headYawPitchRoll(Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis)));
+  };
+  // Turning to the subject's left moves the face's forward (-z) toward +x: a negative
+  // rotation about camera y, so yaw < 0 (yaw > 0 turns right).
+  auto left = angles(Eigen::Vector3d::UnitY(), -0.3);
+  EXPECT_NEAR(left[0], -0.3, 1e-12);
+  EXPECT_NEAR(left[1], 0, 1e-12);
+  EXPECT_NEAR(angles(Eigen::Vector3d::UnitX(), 0.2)[1], 0.2, 1e-12);  // nod down
+  EXPECT_NEAR(angles(Eigen::Vector3d::UnitZ(), 0.1)[2], 0.1, 1e-12);  // tilt
+  // A combined rotation decomposes back into its parts.
+  const Eigen::Quaterniond combined = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY()) *
+                                      Eigen::AngleAxisd(-0.25, Eigen::Vector3d::UnitX()) *
+                                      Eigen::AngleAxisd(0.15, Eigen::Vector3d::UnitZ());
+  const auto ypr = headYawPitchRoll(combined);
+  EXPECT_NEAR(ypr[0], 0.4, 1e-12);
+  EXPECT_NEAR(ypr[1], -0.25, 1e-12);
+  EXPECT_NEAR(ypr[2], 0.15, 1e-12);
+}
+
+TEST(CsvRecorder, WritesOneRowPerTrackedFrameThatParsesBack) {
+  const fs::path file = fs::temp_directory_path() / "dde_output_test" / "nested" / "take.csv";
+  fs::remove_all(file.parent_path().parent_path());
+  testing::NodeRunner runner("CsvRecorder", {{"path", file.string()}, {"fps", "30"}});
+  const int frames = 6;
+  for (int i = 0; i < frames; ++i) {
+    std::vector<tracking::FaceTrack> faces;
+    if (i % 3 != 1) faces.push_back(sampleFace(0, i / 10.0));  // frames 1 and 4 have no face
+    runner.push("TRACKS", frameWith(i, faces), i);
+  }
+  runner.run();
+  const auto lines = readLines(file);
+  ASSERT_EQ(lines.size(), 1u + 4u);
+  EXPECT_EQ(lines[0], liveLinkHeader());
+  const auto header = splitCsv(lines[0]);
+  const std::vector<int> tracked = {0, 2, 3, 5};
+  for (std::size_t r = 0; r < tracked.size(); ++r) {
+    const auto cells = splitCsv(lines[r + 1]);
+    ASSERT_EQ(cells.size(), header.size());
+    // Timecode back to seconds: frame index at 30 fps.
+    int hh, mm, ss, ff, sub;
+    ASSERT_EQ(std::sscanf(cells[0].c_str(), "%d:%d:%d:%d.%d", &hh, &mm, &ss, &ff, &sub), 5);
+    EXPECT_EQ(((hh * 60 + mm) * 60 + ss) * 30 + ff, tracked[r]);
+    EXPECT_EQ(sub, 0);
+    EXPECT_EQ(cells[1], "61");
+    auto column = [&](std::string_view name) {
+      for (std::size_t c = 0; c < header.size(); ++c)
+        if (header[c] == name) return std::stod(cells[c]);
+      throw std::logic_error("no column " + std::string(name));
+    };
+    EXPECT_EQ(column("JawOpen"), tracked[r] / 10.0);  // exact: shortest round-trip decimals
+    EXPECT_EQ(column("EyeBlinkLeft"), 0.25);
+    EXPECT_EQ(column("MouthLeft"), 0.125);
+    EXPECT_EQ(column("MouthRight"), 0);
+    EXPECT_NEAR(column("HeadPitch"), 0.2, 1e-12);
+    EXPECT_NEAR(column("HeadYaw"), 0, 1e-12);
+    EXPECT_EQ(column("LeftEyeYaw"), 0);
+    EXPECT_EQ(column("RightEyeRoll"), 0);
+  }
+  fs::remove_all(file.parent_path().parent_path());
+}
+
+TEST(CsvRecorder, AFullDiskStopsWithAMessageNamingTheFile) {
+  testing::NodeRunner runner("CsvRecorder", {{"path", "/dev/full"}});
+  runner.push("TRACKS", frameWith(0, {sampleFace(0, 0.5)}), 0);
+  try {
+    runner.run();
+    FAIL() << "expected an error";
+  } catch (const std::exception& error) {
+    EXPECT_STREQ(error.what(), "cannot write CSV /dev/full after 0 rows: No space left on device (the rows before are kept)");
+  }
+}
+
+TEST(CsvRecorder, BadFpsAndUncreatablePathsAreClearErrors) {
+  testing::NodeRunner badFps("CsvRecorder", {{"path", "/tmp/dde_unused.csv"}, {"fps", "0"}});
+  badFps.push("TRACKS", frameWith(0, {}), 0);
+  EXPECT_THROW(
+      try { badFps.run(); } catch (const std::exception& error) {
+        EXPECT_STREQ(error.what(), "CsvRecorder: fps is 0, expected 1..1000");
+        throw;
+      },
+      std::invalid_argument);
+  testing::NodeRunner badPath("CsvRecorder", {{"path", "/proc/dde-no-such-dir/take.csv"}});
+  badPath.push("TRACKS", frameWith(0, {}), 0);
+  try {
+    badPath.run();
+    FAIL() << "expected an error";
+  } catch (const std::exception& error) {
+    EXPECT_EQ(std::string(error.what()).rfind("cannot create CSV /proc/dde-no-such-dir/take.csv: ", 0), 0u) << error.what();
+  }
+}
+
+}  // namespace
+}  // namespace dde::output
