@@ -48,8 +48,9 @@
 // Every other node is called once per timestamp with the packets of all its inputs at that
 // timestamp (inputs from different nodes are joined by timestamp). Inputs a producer did not
 // fill are empty: ctx.has(TAG) says whether one is present. process() is skipped when all
-// inputs are empty. A node emits at most one packet per output per call, stamped with the
-// current timestamp; outputs not emitted reach consumers as empty packets.
+// main-path (non-back-edge) inputs are empty. A node emits at most one packet per output per
+// call, stamped with the current timestamp; outputs not emitted reach consumers as empty
+// packets.
 //
 // A back edge (YAML `back:`) delivers the latest packet its producer emitted, whatever its
 // timestamp, and never waits: a feedback input may be empty or old. An `async: true` node runs
