@@ -1,0 +1,51 @@
+// Renders a tracked face as a 3D avatar: the ICT face area with the mean identity, the
+// track's expression (ARKit weights mapped back to the model's 53 shapes) and head rotation,
+// lit and depth-tested (rasterizer.h).
+//
+// The head is framed by a virtual camera (focal = 2 x image height, about 28° vertical field
+// of view) at a fixed distance so the whole face area fits at any rotation, and rotated
+// about its own centre: the track's translation (where the face is in the camera image) is
+// deliberately ignored so the avatar stays centred. Without mirroring the avatar is shown as
+// the camera sees the person (same orientation as the camera frame beside it); with
+// `mirror` the image is flipped left-right, like a mirror, which is what a person in front
+// of a webcam usually expects.
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "nodes/face_model/arkit.h"
+#include "nodes/face_model/face_model.h"
+#include "nodes/face_model/landmarks.h"
+#include "nodes/tracking/face_track.h"
+#include "nodes/visualization/rasterizer.h"
+
+namespace dde::visualization {
+
+class AvatarRenderer {
+ public:
+  // The model must outlive the renderer.
+  explicit AvatarRenderer(const face::FaceModel& model);
+
+  // The virtual camera and camera-space mesh for a track at an image size (no mirroring).
+  struct View {
+    face::Camera camera;
+    Eigen::Matrix3Xf points;  // 3 x V, camera space, centimetres
+  };
+  View view(const tracking::FaceTrack& track, cv::Size size) const;
+
+  // Draws the avatar into rasterizer (cleared first to background). No track: background only.
+  void render(const tracking::FaceTrack* track, Rasterizer& rasterizer,
+              const cv::Vec3b& background) const;
+
+  const face::FaceModel& model() const { return *model_; }
+
+ private:
+  const face::FaceModel* model_;
+  face::ArkitMapping arkit_;
+  Eigen::Vector3f centre_;  // of the neutral's bounding box, model space
+  float radius_ = 0;        // largest distance of a neutral vertex from centre_
+  Material material_;
+};
+
+}  // namespace dde::visualization

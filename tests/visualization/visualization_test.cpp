@@ -1,0 +1,275 @@
+// Visualisation: the rasteriser's depth test, avatar renders that follow pose and expression,
+// the overlay drawn where the face is, and the Overlay node's MP4 file.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <set>
+
+#include "framework/testing/node_runner.h"
+#include "nodes/capture/frame.h"
+#include "nodes/visualization/avatar_renderer.h"
+#include "nodes/visualization/overlay_drawer.h"
+#include "tests/visualization/synthetic_track.h"
+
+namespace dde::visualization {
+namespace {
+
+using testing::kHeight;
+using testing::kWidth;
+using testing::syntheticTrack;
+namespace fs = std::filesystem;
+
+const cv::Vec3b kBackground{10, 20, 30};
+
+int differentPixels(const cv::Mat& a, const cv::Mat& b, cv::Rect region = {}) {
+  if (region.empty()) region = cv::Rect(0, 0, a.cols, a.rows);
+  cv::Mat diff;
+  cv::absdiff(a(region), b(region), diff);
+  cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);
+  return cv::countNonZero(diff > 0);
+}
+
+int pixelsUnlike(const cv::Mat& image, const cv::Vec3b& colour) {
+  return differentPixels(image, cv::Mat(image.size(), CV_8UC3, cv::Scalar(colour[0], colour[1], colour[2])));
+}
+
+int distinctColours(const cv::Mat& image) {
+  std::set<int> colours;
+  for (int y = 0; y < image.rows; ++y)
+    for (int x = 0; x < image.cols; ++x) {
+      const cv::Vec3b p = image.at<cv::Vec3b>(y, x);
+      colours.insert(p[0] << 16 | p[1] << 8 | p[2]);
+    }
+  return static_cast<int>(colours.size());
+}
+
+cv::Mat renderAvatar(const AvatarRenderer& renderer, const tracking::FaceTrack& track, Rasterizer& rasterizer) {
+  renderer.render(&track, rasterizer, kBackground);
+  return rasterizer.image().clone();
+}
+
+// ---- Rasteriser ----
+
+TEST(Rasterizer, NearerTriangleWinsWhateverTheDrawingOrder) {
+  // Two overlapping triangles facing the camera, at Z = 10 and Z = 20 cm.
+  Eigen::Matrix3Xf points(3, 6);
+  points << -5, 5, 0, -5, 5, 0,  //
+      -5, -5, 5, -5, -5, 5,      //
+      10, 10, 10, 20, 20, 20;
+  points.topRows(2).rightCols(3) *= 4;  // the far one covers more than the near one
+  const Eigen::Matrix3Xf normals = Eigen::Vector3f(0, 0, -1).replicate(1, 6);
+  Eigen::Matrix3Xi nearFirst(3, 2), farFirst(3, 2);
+  nearFirst << 0, 3, 1, 4, 2, 5;
+  farFirst << 3, 0, 4, 1, 5, 2;
+  face::Camera camera;
+  camera.focal = 100;
+  camera.principalPoint = {50, 50};
+  Material nearMaterial, farMaterial;
+  nearMaterial.color = {0, 0, 255};  // red
+  farMaterial.color = {255, 0, 0};   // blue
+  for (const auto& triangles : {nearFirst, farFirst}) {
+    Rasterizer rasterizer({101, 101});
+    rasterizer.clear(kBackground);
+    for (int t = 0; t < 2; ++t)
+      rasterizer.draw(points, normals, triangles.col(t), camera, triangles(0, t) == 0 ? nearMaterial : farMaterial);
+    EXPECT_NEAR(rasterizer.depthAt(50, 50), 10.0f, 1e-3f);
+    const cv::Vec3b centre = rasterizer.image().at<cv::Vec3b>(50, 50);
+    EXPECT_EQ(centre[0], 0);  // the near (red) triangle
+    EXPECT_GT(centre[2], 100);
+    // Outside the near triangle, inside the far one: the far one's depth.
+    EXPECT_NEAR(rasterizer.depthAt(30, 80), 20.0f, 1e-3f);
+    EXPECT_GT(rasterizer.image().at<cv::Vec3b>(80, 30)[0], 100);  // blue
+  }
+}
+
+TEST(Rasterizer, EmptyPixelsKeepTheBackgroundAndInfiniteDepth) {
+  Rasterizer rasterizer({32, 24});
+  rasterizer.clear(kBackground);
+  EXPECT_EQ(pixelsUnlike(rasterizer.image(), kBackground), 0);
+  EXPECT_TRUE(std::isinf(rasterizer.depthAt(3, 4)));
+}
+
+// ---- Avatar ----
+
+TEST(Avatar, FrontalRenderIsAShadedFaceOfTheRequestedSize) {
+  const AvatarRenderer renderer(face::testing::testModel());
+  Rasterizer rasterizer({kWidth, kHeight});
+  const cv::Mat image = renderAvatar(renderer, syntheticTrack(0.0), rasterizer);
+  ASSERT_EQ(image.size(), cv::Size(kWidth, kHeight));
+  const int covered = pixelsUnlike(image, kBackground);
+  EXPECT_GT(covered, kWidth * kHeight / 8) << "the face should fill a good part of the frame";
+  EXPECT_LT(covered, kWidth * kHeight * 3 / 4);
+  EXPECT_GT(distinctColours(image), 100) << "lighting should shade the surface";
+  // Centred: the image centre is on the face.
+  EXPECT_LT(rasterizer.depthAt(kWidth / 2, kHeight / 2), 1000.0f);
+}
+
+TEST(Avatar, NoTrackGivesThePlainBackground) {
+  const AvatarRenderer renderer(face::testing::testModel());
+  Rasterizer rasterizer({kWidth, kHeight});
+  renderer.render(nullptr, rasterizer, kBackground);
+  EXPECT_EQ(pixelsUnlike(rasterizer.image(), kBackground), 0);
+}
+
+TEST(Avatar, MouthOpensWhenJawOpenRises) {
+  const face::FaceModel& model = face::testing::testModel();
+  const AvatarRenderer renderer(model);
+  const auto closed = syntheticTrack(0.0), open = syntheticTrack(0.0, {{"jawOpen", 1.0}});
+  const auto lowerLip = model.landmarkVertices()[57], upperLip = model.landmarkVertices()[51];
+  const auto closedView = renderer.view(closed, {kWidth, kHeight}), openView = renderer.view(open, {kWidth, kHeight});
+  const auto imageY = [&](const AvatarRenderer::View& view, int vertex) {
+    return view.camera.focal * view.points(1, vertex) / view.points(2, vertex) + view.camera.principalPoint.y();
+  };
+  const double drop = imageY(openView, lowerLip) - imageY(closedView, lowerLip);
+  EXPECT_GT(drop, 15.0) << "the lower lip should move down by many pixels";
+  EXPECT_LT(std::abs(imageY(openView, upperLip) - imageY(closedView, upperLip)), 0.5 * drop);
+
+  Rasterizer rasterizer({kWidth, kHeight});
+  const cv::Mat closedImage = renderAvatar(renderer, closed, rasterizer);
+  const cv::Mat openImage = renderAvatar(renderer, open, rasterizer);
+  // The mouth region (around the lip landmarks of the open mouth) changes a lot...
+  std::vector<cv::Point> mouth;
+  for (int k = 48; k < 68; ++k) {
+    const auto v = model.landmarkVertices()[k];
+    mouth.emplace_back(static_cast<int>(openView.camera.focal * openView.points(0, v) / openView.points(2, v) +
+                                        openView.camera.principalPoint.x()),
+                       static_cast<int>(imageY(openView, v)));
+  }
+  const cv::Rect mouthBox = cv::boundingRect(mouth);
+  EXPECT_GT(differentPixels(closedImage, openImage, mouthBox), mouthBox.area() / 4);
+  // ...while the forehead (the top tenth of the frame, above the face's middle) hardly does.
+  const cv::Rect forehead(kWidth / 2 - 40, kHeight / 2 - 150, 80, 40);
+  EXPECT_LT(differentPixels(closedImage, openImage, forehead), forehead.area() / 10);
+}
+
+TEST(Avatar, HeadTurnedNinetyDegreesShowsItsNearSide) {
+  const face::FaceModel& model = face::testing::testModel();
+  const AvatarRenderer renderer(model);
+  const auto track = syntheticTrack(M_PI / 2);
+  Rasterizer rasterizer({kWidth, kHeight});
+  renderAvatar(renderer, track, rasterizer);
+  const auto view = renderer.view(track, {kWidth, kHeight});
+  const auto pixel = [&](Eigen::Index v) {
+    return cv::Point(static_cast<int>(std::lround(view.camera.focal * view.points(0, v) / view.points(2, v) +
+                                                  view.camera.principalPoint.x())),
+                     static_cast<int>(std::lround(view.camera.focal * view.points(1, v) / view.points(2, v) +
+                                                  view.camera.principalPoint.y())));
+  };
+  Eigen::Index nearest, farthest;
+  view.points.row(2).minCoeff(&nearest);
+  view.points.row(2).maxCoeff(&farthest);
+  // The nearest vertex is what the image shows at its pixel...
+  const cv::Point nearPixel = pixel(nearest);
+  EXPECT_NEAR(rasterizer.depthAt(nearPixel.x, nearPixel.y), view.points(2, nearest), 0.5);
+  // ...and the far side is hidden behind the near side: the surface seen at the farthest
+  // vertex's pixel is much closer than that vertex.
+  const cv::Point farPixel = pixel(farthest);
+  EXPECT_LT(rasterizer.depthAt(farPixel.x, farPixel.y), view.points(2, farthest) - 3.0);
+  EXPECT_GT(pixelsUnlike(rasterizer.image(), kBackground), kWidth * kHeight / 20);
+}
+
+// ---- Overlay ----
+
+TEST(Overlay, LandmarksMeshAndChartAreDrawnWhereTheyBelong) {
+  const OverlayDrawer drawer(face::testing::testModel());
+  const cv::Mat blank(kHeight, kWidth, CV_8UC3, cv::Scalar(128, 128, 128));
+  cv::Mat image = blank.clone();
+  tracking::FaceTracks tracks{4, 0.16, {syntheticTrack(0.2, {{"jawOpen", 0.6}, {"eyeBlinkLeft", 0.3}})}};
+  drawer.draw(image, tracks, 29.5);
+  ASSERT_EQ(image.size(), blank.size());
+  int green = 0;
+  for (int k = 0; k < tracking::kLandmarkCount; ++k) {
+    const cv::Vec3b p = image.at<cv::Vec3b>(static_cast<int>(std::lround(tracks.faces[0].landmarks(k, 1))),
+                                            static_cast<int>(std::lround(tracks.faces[0].landmarks(k, 0))));
+    green += p[1] > 200 && p[0] < 60 && p[2] < 60;
+  }
+  EXPECT_GE(green, 64) << "landmark dots at the landmark positions";
+  // The wireframe covers the face: many pixels inside the mesh's box change.
+  const Eigen::Matrix2Xf mesh = drawer.projectedMesh(tracks.faces[0], image.size());
+  const cv::Rect face(cv::Point(mesh.row(0).minCoeff(), mesh.row(1).minCoeff()),
+                      cv::Point(mesh.row(0).maxCoeff(), mesh.row(1).maxCoeff()));
+  EXPECT_GT(face.area(), 100 * 100);
+  EXPECT_GT(differentPixels(blank, image, face), face.area() / 5);
+  // The chart darkens the top-left corner; the fps text sits in the top-right one.
+  EXPECT_GT(differentPixels(blank, image, {0, 0, 200, 100}), 200 * 100 / 2);
+  EXPECT_GT(differentPixels(blank, image, {kWidth - 100, 0, 100, 30}), 50);
+  // Nothing far from the face, the chart and the fps changes.
+  EXPECT_EQ(differentPixels(blank, image, {0, kHeight - 40, kWidth, 40}), 0);
+}
+
+TEST(Overlay, NodeWritesAReadableMp4WithOneFramePerInput) {
+  const fs::path dir = fs::temp_directory_path() / ("dde_overlay_test_" + std::to_string(::getpid()));
+  const fs::path video = dir / "sub" / "overlay.mp4";
+  {
+    dde::testing::NodeRunner runner("Overlay", {{"path", video.string()}, {"face_model", testing::testModelPath()}});
+    constexpr int kFrames = 7;
+    for (int i = 0; i < kFrames; ++i) {
+      capture::VideoFrame frame{cv::Mat(kHeight, kWidth, CV_8UC3, cv::Scalar(40, 90, 20 * i)), i, i / 30.0};
+      runner.push("FRAME", frame, i);
+      tracking::FaceTracks tracks{i, i / 30.0, {}};
+      if (i != 2) tracks.faces.push_back(syntheticTrack(0.1 * i, {{"jawOpen", 0.1 * i}}));  // frame 2: no face
+      runner.push("TRACKS", tracks, i);
+    }
+    runner.run();
+    const auto frames = runner.values<capture::VideoFrame>("FRAME");
+    ASSERT_EQ(frames.size(), static_cast<std::size_t>(kFrames));
+    for (const auto& frame : frames) EXPECT_EQ(frame.image.size(), cv::Size(kWidth, kHeight));
+    EXPECT_EQ(frames[3].index, 3);
+    ASSERT_TRUE(fs::exists(video));
+    cv::VideoCapture capture(video.string());
+    ASSERT_TRUE(capture.isOpened());
+    int read = 0;
+    for (cv::Mat image; capture.read(image); ++read) EXPECT_EQ(image.size(), cv::Size(kWidth, kHeight));
+    EXPECT_EQ(read, kFrames);
+  }
+  fs::remove_all(dir);
+}
+
+// ---- AvatarRender node ----
+
+TEST(AvatarRenderNode, SideBySidePutsTheCameraFrameLeftOfTheAvatar) {
+  dde::testing::NodeRunner runner("AvatarRender", {{"layout", "side_by_side"}, {"width", "320"}, {"height", "240"},
+                                                   {"face_model", testing::testModelPath()}});
+  runner.push("FRAME", capture::VideoFrame{cv::Mat(480, 640, CV_8UC3, cv::Scalar(0, 0, 200)), 0, 0}, 0);
+  runner.push("TRACKS", tracking::FaceTracks{0, 0, {syntheticTrack()}}, 0);
+  runner.run();
+  const auto frames = runner.values<capture::VideoFrame>("FRAME");
+  ASSERT_EQ(frames.size(), 1u);
+  const cv::Mat& image = frames[0].image;
+  ASSERT_EQ(image.size(), cv::Size(640, 240));
+  EXPECT_EQ(image.at<cv::Vec3b>(120, 160), cv::Vec3b(0, 0, 200));  // the camera frame
+  const cv::Mat avatar = image(cv::Rect(320, 0, 320, 240));
+  EXPECT_GT(pixelsUnlike(avatar, avatar.at<cv::Vec3b>(0, 0)), 320 * 240 / 8);  // a face on the background
+}
+
+TEST(AvatarRenderNode, MirrorFlipsTheAvatar) {
+  const auto render = [](bool mirror) {
+    dde::testing::NodeRunner runner("AvatarRender", {{"mirror", mirror ? "true" : "false"},
+                                                     {"face_model", testing::testModelPath()}});
+    runner.push("TRACKS", tracking::FaceTracks{0, 0, {syntheticTrack(0.5)}}, 0);
+    runner.run();
+    return runner.values<capture::VideoFrame>("FRAME").at(0).image;
+  };
+  const cv::Mat plain = render(false), mirrored = render(true);
+  ASSERT_EQ(plain.size(), cv::Size(640, 480));
+  cv::Mat flipped;
+  cv::flip(mirrored, flipped, 1);
+  EXPECT_EQ(differentPixels(plain, flipped), 0);
+  EXPECT_GT(differentPixels(plain, mirrored), 1000);
+}
+
+TEST(AvatarRenderNode, BadLayoutIsAClearError) {
+  try {
+    dde::testing::NodeRunner runner("AvatarRender", {{"layout", "grid"}, {"face_model", testing::testModelPath()}});
+    runner.push("TRACKS", tracking::FaceTracks{}, 0);
+    runner.run();
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("layout must be avatar or side_by_side"), std::string::npos) << error.what();
+  }
+}
+
+}  // namespace
+}  // namespace dde::visualization
