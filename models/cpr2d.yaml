@@ -3,8 +3,8 @@
 # `dde train --config models/cpr2d.yaml --out models/cpr2d.bin` on the train split of
 # $DDE_DATA_DIR/faces (never the validation split).
 regressor:
-  stages: 10              # ESR: 10 (DDE paper: 15)
-  ferns_per_stage: 500    # ESR: 500 (DDE paper: 300)
+  stages: 15              # the DDE paper (ESR: 10); 15x300 measured 5.25% vs 10x500 5.41%
+  ferns_per_stage: 300    # the DDE paper (ESR: 500)
   fern_depth: 5           # both papers
   feature_points: 400     # both papers
   feature_sigma: 0.25     # Gaussian on the mean shape's unit square (the paper gives none)
@@ -21,4 +21,4 @@ training:
   calibrate_detector: true
 runtime:
   stored_guesses: 20
-  guesses: 5              # ESR: 5, combined by the median
+  guesses: 10             # ESR: 5; measured 5.41% (5) vs 4.84% (10) vs 4.80% (20), median-combined
