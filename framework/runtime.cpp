@@ -132,7 +132,6 @@ class GraphRunner::Impl {
     std::mutex observerMutex;
     std::vector<Overwrite*> backOutputs;  // per output port: the overwrite_node its back edges read
     bool terminal = false;
-    bool mayReorder = false;            // its output stream may be out of timestamp order
     flow::receiver<Frame>* entry = nullptr;
     flow::sender<Frame>* exit = nullptr;
     AsyncNode::gateway_type* gateway = nullptr;
@@ -257,10 +256,7 @@ class GraphRunner::Impl {
       node.exit = limiter_;
       return;
     }
-    bool reorderedInput = node.producers.size() > 1;
-    for (int producer : node.producers) reorderedInput = reorderedInput || nodes_[producer].mayReorder;
     const bool parallel = node.spec->concurrency != 1;
-    node.mayReorder = parallel;
     flow::receiver<Frame>* body = nullptr;
     if (node.spec->async) {
       auto& async = own<AsyncNode>(*flowGraph_, flow::unlimited,
@@ -277,7 +273,10 @@ class GraphRunner::Impl {
       node.exit = &function;
       body = &function;
     }
-    if (reorderedInput && !parallel) {
+    // oneTBB hands a node's outputs on through tasks that may run in any order, even between
+    // two serial nodes (seen: a tracker's frames 0 and 1 reached the recorder swapped), so
+    // every serial node gets a sequencer in front and sees its timestamps in order.
+    if (!parallel) {
       auto& sequencer = own<flow::sequencer_node<Frame>>(*flowGraph_, [](const Frame& frame) {
         return static_cast<std::size_t>(frame.seq);
       });

@@ -11,8 +11,8 @@
 //   with no main-path consumer) has finished with it;
 // - every other node is a function_node with the node's concurrency (serial or N);
 // - a node with inputs from several nodes gets key_matching join_nodes keyed by the frame's
-//   sequence number; a serial node whose inputs may arrive out of order (after a parallel
-//   node or a join) gets a sequencer_node in front, so it sees timestamps in order;
+//   sequence number; every serial node gets a sequencer_node in front (oneTBB may deliver
+//   messages out of order even between serial nodes), so it sees timestamps in order;
 // - a back edge is an overwrite_node read with try_get: the latest value, never waiting;
 // - an async node is an async_node handing frames to the node's own thread through a
 //   bounded drop-oldest queue; the gateway's reserve_wait keeps the graph alive until
