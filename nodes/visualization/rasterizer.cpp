@@ -10,8 +10,15 @@ namespace dde::visualization {
 Rasterizer::Rasterizer(cv::Size size)
     : image_(size, CV_8UC3, cv::Scalar::all(0)), inverseDepth_(size, CV_32F, cv::Scalar(0)) {}
 
+void fill(cv::Mat& image, const cv::Vec3b& colour) {
+  for (int y = 0; y < image.rows; ++y) {
+    cv::Vec3b* row = image.ptr<cv::Vec3b>(y);
+    std::fill(row, row + image.cols, colour);
+  }
+}
+
 void Rasterizer::clear(const cv::Vec3b& background) {
-  image_.setTo(cv::Scalar(background[0], background[1], background[2]));
+  fill(image_, background);
   inverseDepth_.setTo(cv::Scalar(0));
 }
 

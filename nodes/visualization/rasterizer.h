@@ -21,6 +21,10 @@ struct Material {
   Eigen::Vector3f toLight = Eigen::Vector3f(-0.3f, -0.4f, -1.0f).normalized();
 };
 
+// Sets every pixel of an 8-bit BGR image (faster than cv::Mat::setTo's generic 3-channel
+// path, which measured about 3 ms for 1280x480 here).
+void fill(cv::Mat& image, const cv::Vec3b& colour);
+
 class Rasterizer {
  public:
   explicit Rasterizer(cv::Size size);

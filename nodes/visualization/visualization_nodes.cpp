@@ -70,12 +70,16 @@ class AvatarRenderNode : public Node {
     renderer_->render(firstFace(tracks), rasterizer, kBackground);
     cv::Mat avatar = rasterizer.image();
     if (mirror_) cv::flip(avatar, avatar, 1);
-    capture::VideoFrame out{avatar, tracks.frame, tracks.seconds};
+    capture::VideoFrame out{avatar, tracks.frame, tracks.seconds};  // shares the local buffer
     if (sideBySide_) {
-      out.image = cv::Mat(size_.height, 2 * size_.width, CV_8UC3, cv::Scalar(kBackground));
+      out.image.create(size_.height, 2 * size_.width, CV_8UC3);
+      cv::Mat left = out.image(cv::Rect(0, 0, size_.width, size_.height));
       if (ctx.has("FRAME")) {
         const cv::Mat& camera = ctx.get<capture::VideoFrame>("FRAME").image;
-        cv::resize(camera, out.image(cv::Rect(0, 0, size_.width, size_.height)), size_, 0, 0, cv::INTER_AREA);
+        if (camera.size() == size_) camera.copyTo(left);
+        else cv::resize(camera, left, size_, 0, 0, cv::INTER_AREA);
+      } else {
+        fill(left, kBackground);
       }
       avatar.copyTo(out.image(cv::Rect(size_.width, 0, size_.width, size_.height)));
     }
