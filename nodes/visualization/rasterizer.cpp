@@ -41,6 +41,7 @@ void Rasterizer::draw(const Eigen::Matrix3Xf& points, const Eigen::Matrix3Xf& no
     iz[v] = z > kNearZ ? 1.0f / z : 0.0f;
     sx[v] = f * points(0, v) * iz[v] + cx;
     sy[v] = f * points(1, v) * iz[v] + cy;
+    if (!std::isfinite(sx[v]) || !std::isfinite(sy[v])) iz[v] = 0;  // skipped below
     light[v] = material.ambient + material.diffuse * std::abs(normals.col(v).dot(material.toLight));
   }
   const int width = image_.cols, height = image_.rows;
@@ -49,10 +50,13 @@ void Rasterizer::draw(const Eigen::Matrix3Xf& points, const Eigen::Matrix3Xf& no
     if (iz[a] == 0 || iz[b] == 0 || iz[c] == 0) continue;
     const float area = (sx[b] - sx[a]) * (sy[c] - sy[a]) - (sy[b] - sy[a]) * (sx[c] - sx[a]);
     if (std::abs(area) < 1e-8f) continue;
-    const int x0 = std::max(0, static_cast<int>(std::ceil(std::min({sx[a], sx[b], sx[c]}))));
-    const int x1 = std::min(width - 1, static_cast<int>(std::floor(std::max({sx[a], sx[b], sx[c]}))));
-    const int y0 = std::max(0, static_cast<int>(std::ceil(std::min({sy[a], sy[b], sy[c]}))));
-    const int y1 = std::min(height - 1, static_cast<int>(std::floor(std::max({sy[a], sy[b], sy[c]}))));
+    // Clamped in float first: a vertex just beyond the near plane can project very far out.
+    const auto column = [&](float x) { return static_cast<int>(std::clamp(x, -1.0f, static_cast<float>(width))); };
+    const auto row = [&](float y) { return static_cast<int>(std::clamp(y, -1.0f, static_cast<float>(height))); };
+    const int x0 = std::max(0, column(std::ceil(std::min({sx[a], sx[b], sx[c]}))));
+    const int x1 = std::min(width - 1, column(std::floor(std::max({sx[a], sx[b], sx[c]}))));
+    const int y0 = std::max(0, row(std::ceil(std::min({sy[a], sy[b], sy[c]}))));
+    const int y1 = std::min(height - 1, row(std::floor(std::max({sy[a], sy[b], sy[c]}))));
     if (x0 > x1 || y0 > y1) continue;
     // Barycentric weights as edge functions, normalised by the signed area so both
     // windings work; each steps linearly in x.
