@@ -22,7 +22,9 @@ namespace {
 
 // One bundle per sent frame (see vmc.h). Frames without the chosen face send nothing. A send
 // that fails (no network, a full socket buffer) is a counted warning: the first one is
-// logged, then a count at close; sending never stops the graph.
+// logged, then a count at close; sending never stops the graph. A UDP send returns once
+// the datagram is in the kernel's buffer (about 17 µs a frame, output_bench), so the node
+// can stay on the main path; `async: true` takes even that off it.
 //   YAML: - {name: vmc, type: VmcSender, params: {host: 127.0.0.1, port: 39539}}
 class VmcSenderNode : public Node {
  public:

@@ -20,7 +20,7 @@ tracking::FaceTracks sampleFrame(std::int64_t index) {
   return {index, index / 30.0, {face}};
 }
 
-// Frames per run() of the node runner: the per-frame figure is the total over this many.
+// Frames per run() of the node runner (Time is per run; items_per_second is frames per second).
 constexpr int kFrames = 300;
 
 void runFrames(benchmark::State& state, const std::string& type, const std::map<std::string, std::string>& params) {
@@ -31,10 +31,7 @@ void runFrames(benchmark::State& state, const std::string& type, const std::map<
     state.ResumeTiming();
     runner.run();
   }
-  state.SetItemsProcessed(state.iterations() * kFrames);
-  state.counters["us_per_frame"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * kFrames * 1e-6,
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.SetItemsProcessed(state.iterations() * kFrames);  // frames/s; per frame = 1 / that
 }
 
 // A receiver drained by nobody: the kernel keeps or drops the datagrams; the sender's

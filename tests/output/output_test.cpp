@@ -6,6 +6,7 @@
 #include <lo/lo.h>
 
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -71,9 +72,15 @@ class OscReceiver {
  private:
   static int onMessage(const char* path, const char* types, lo_arg** argv, int argc, lo_message, void* self) {
     Received message{path, types, "", {}};
+    // liblo's lo_arg pointers are only 4-byte aligned (OSC's alignment), less than the
+    // union's: read the bytes, never the union's members (UBSan flags those).
     for (int i = 0; i < argc; ++i) {
-      if (types[i] == 's' && i == 0) message.name = &argv[i]->s;
-      if (types[i] == 'f') message.floats.push_back(argv[i]->f);
+      if (types[i] == 's' && i == 0) message.name = reinterpret_cast<const char*>(argv[i]);
+      if (types[i] == 'f') {
+        float value;
+        std::memcpy(&value, argv[i], sizeof value);
+        message.floats.push_back(value);
+      }
     }
     static_cast<OscReceiver*>(self)->messages_.push_back(message);
     return 0;
