@@ -10,7 +10,9 @@
 //
 // The split is a pure function of a face's name, so it never changes when files are added;
 // faces cropped from the same photo ("afw/1051618982_1", "afw/1051618982_2") always fall on the
-// same side so the validation part never shares a photo with training.
+// same side so the validation part never shares a photo with training. On
+// ../shared/data/faces (1,207 faces) it gives 946 training and 261 validation faces
+// (21.6%; AFW 275/62, HELEN 671/199).
 #pragma once
 
 #include <Eigen/Core>

@@ -30,7 +30,7 @@ Percentiles percentiles(std::vector<double> values) {
 FitStatistics fitStatistics(const std::vector<FittedFace>& faces) {
   FitStatistics statistics;
   statistics.faces = static_cast<int>(faces.size());
-  std::vector<double> pixels, percent, facePercent, focal, distance, focalOverSize;
+  std::vector<double> pixels, percent, facePercent, focal, distance, focalOverSize, internal, contour;
   for (const auto& face : faces) {
     const double iod = std::max(1e-9, dataset::interOcularDistance(face.points));
     double faceTotal = 0;
@@ -38,6 +38,7 @@ FitStatistics fitStatistics(const std::vector<FittedFace>& faces) {
       const double d = face.displacement.row(k).norm();
       pixels.push_back(d);
       percent.push_back(100 * d / iod);
+      (k < 17 ? contour : internal).push_back(100 * d / iod);
       faceTotal += d;
     }
     facePercent.push_back(100 * faceTotal / dataset::kLandmarkCount / iod);
@@ -49,6 +50,8 @@ FitStatistics fitStatistics(const std::vector<FittedFace>& faces) {
   statistics.residualPixels = percentiles(pixels);
   statistics.residualPercentIod = percentiles(percent);
   statistics.faceMeanPercentIod = percentiles(facePercent);
+  statistics.internalPercentIod = percentiles(internal);
+  statistics.contourPercentIod = percentiles(contour);
   statistics.focal = percentiles(focal);
   statistics.distance = percentiles(distance);
   statistics.focalOverSize = percentiles(focalOverSize);
@@ -67,6 +70,8 @@ std::string describe(const FitStatistics& s) {
   text += line;
   row("|d_k|", s.residualPixels, "px");
   row("|d_k| / IOD(36-45)", s.residualPercentIod, "%");
+  row("  internal points 17-67", s.internalPercentIod, "%");
+  row("  contour points 0-16", s.contourPercentIod, "%");
   row("per-face mean |d_k| / IOD", s.faceMeanPercentIod, "%");
   row("focal length f", s.focal, "px");
   row("f / face size", s.focalOverSize, "");

@@ -22,6 +22,8 @@ struct FitStatistics {
   Percentiles residualPixels;      // |d_k| over every landmark of every face
   Percentiles residualPercentIod;  // |d_k| / IOD × 100, same landmarks
   Percentiles faceMeanPercentIod;  // per face: mean |d_k| / IOD × 100
+  Percentiles internalPercentIod;  // |d_k| / IOD × 100 of the internal landmarks 17-67
+  Percentiles contourPercentIod;   // |d_k| / IOD × 100 of the contour landmarks 0-16
   Percentiles focal;               // f, pixels
   Percentiles distance;            // t_z, centimetres
   Percentiles focalOverSize;       // f / larger side of the landmark box

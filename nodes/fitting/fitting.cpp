@@ -3,8 +3,6 @@
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -129,7 +127,7 @@ class FitRun {
     if (refresh) image.bindings = fittingBindings(i, image, focal);
     const Eigen::VectorXd r = residual(i, image, focal);
     double data = weights ? r.cwiseAbs2().dot(*weights) : r.squaredNorm();
-    return data + expressionWeight(i) * image.expression.squaredNorm();
+    return data + expressionWeight(i) * image.expression.squaredNorm() + sparsityWeight(i) * image.expression.sum();
   }
 
   // The vertex choice the fit works with for this pose. The model's own (silhouette sampled
@@ -284,6 +282,7 @@ class FitRun {
       const double lambda = expressionWeight(i);
       H.block(o + kPose, o + kPose, expressions, expressions).diagonal().array() += lambda;
       g.segment(o + kPose, expressions) -= lambda * image.expression;
+      g.segment(o + kPose, expressions).array() -= sparsityWeight(i);  // d/de of w·Σe (e ≥ 0)
       lower.segment(o + kPose, expressions) = -image.expression;
       upper.segment(o + kPose, expressions) = Eigen::VectorXd::Ones(expressions) - image.expression;
       if (fitIdentity) {
@@ -342,7 +341,6 @@ class FitRun {
   double fitAtFocal(State& state, double focal, bool fitIdentity, bool fresh) {
     useIdentity(state.identity);
     sliding_ = options_.slidingContour;
-    const bool debug = std::getenv("DDE_FIT_DEBUG") != nullptr;
     auto rounds = [&](int maxRounds) {
       State best = state;
       double bestEnergy = energy(best, focal, true);
@@ -358,9 +356,6 @@ class FitRun {
           previous = current;
         }
         const double trueEnergy = energy(state, focal, true);  // re-selects the contour
-        if (debug)
-          std::fprintf(stderr, "f %.1f relaxation %g round %d frozen E %.3f true E %.3f\n", focal, relaxation_, round,
-                       previous, trueEnergy);
         if (trueEnergy < bestEnergy * (1 - options_.relativeTolerance)) {
           best = state, bestEnergy = trueEnergy, worse = 0;
         } else {
@@ -402,6 +397,7 @@ class FitRun {
 
  private:
   double expressionWeight(int i) const { return relaxation_ * options_.expressionPriorScale * sigma2_[i]; }
+  double sparsityWeight(int i) const { return options_.expressionSparsity * sigma2_[i]; }
   double identityWeight() const { return relaxation_ * identityWeight_; }
 
   const face::FaceModel& model_;

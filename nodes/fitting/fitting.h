@@ -2,29 +2,37 @@
 // §5.2 re-fitting and §4.2 first frame): given the landmarks S of one image, or of several
 // images of one person taken by one camera, find (f, u; e, R, t) minimising
 //
-//   E = Σ_images Σ_k |d_k|²  +  σ²·|u|²  +  σ²·w_e·|e|²,   d_k = s_k − Π_f(R·(B(u)e)[v_k] + t)
+//   E = Σ_images [ Σ_k |d_k|² + σ²·(w_e·|e|² + w_s·Σ_j e_j) ] + σ²·|u|²,
+//   d_k = s_k − Π_f(R·(B(u)e)[v_k] + t),   e in [0,1]
 //
-// with e in [0,1]. σ is the assumed landmark noise (FitOptions::noiseFraction of the face
-// size), which makes σ²|u|² the Gaussian prior u ~ N(0, I) of ICT's pre-scaled identity modes
-// (MAP estimate); the small w_e term only keeps expressions no landmark sees (eyeLook*) at 0.
+// σ is the assumed landmark noise (FitOptions::noiseFraction of the face size, or
+// noisePixels), which makes σ²|u|² the Gaussian prior u ~ N(0, I) of ICT's pre-scaled
+// identity modes (a MAP estimate). The sparsity term w_s·Σe keeps the fit from spreading small
+// weights over look-alike shapes (measured: mean expression error 0.10 → 0.005 on synthetic
+// faces); the small w_e·|e|² keeps expressions no landmark sees (eyeLook*) at 0.
 //
-// Method. For a fixed focal length: coordinate descent, each sweep
-//   1. re-selects the contour vertices for the current pose (the visible silhouette, via
-//      face::LandmarkEvaluator::bindings),
-//   2. the pose (R, t) of each image: Levenberg-Marquardt on the 6 pose parameters,
-//   3. the expression e of each image: Gauss-Newton steps whose linearised problem is a
-//      bounded linear least squares in e (exact box-constrained QP by projected Gauss-Seidel),
-//   4. the shared identity u: one regularised linear least squares over all images;
-// until the energy stops decreasing. The focal length is searched on a log scale (a coarse
-// scan, then golden section, in place of the paper's binary search) between camera distances
-// FitOptions::minDistance..maxDistance, warm-starting each fit from the nearest f tried.
-// The first pose comes from an affine (scaled orthographic) fit of the mean face's internal
-// landmarks, so any yaw the model's contour supports starts in the right basin.
+// Method, for a fixed focal length: coordinate descent between the two blocks that cannot be
+// optimised together — the contour vertex choice (re-selected for the current pose) and all
+// continuous unknowns (every image's R, t, e and the shared u), fitted jointly by
+// Levenberg-Marquardt with the choice frozen, each step a bounded QP because of e ∈ [0,1]
+// (ICT's model is linear in u and e, so the Gauss-Newton model is accurate). The best state
+// is kept and rounds end when it stops improving. A fresh start (affine fit of the mean face's
+// internal landmarks) first runs with the priors 1000×, 100×, 10× stronger so pose settles
+// before expression and identity explain details.
+// Contour: while fitting, each labelled contour point is bound to the nearest point of the
+// projected silhouette (it slides along the jaw line; FitOptions::slidingContour), because the
+// model's arc-length sampling of the silhouette jumps by up to ~18 px for a 0.01° turn
+// (measured on face_model at 45 cm, f = 800), which no descent method can follow. The result's
+// D uses the model's own contour sampling, as the regressor and the runtime do.
+// The focal length is searched on a log scale — a coarse scan of fresh fits, then golden
+// section, in place of the paper's binary search — between camera distances
+// FitOptions::minDistance..maxDistance, each fit warm-started from the nearest f tried.
 //
-// What one image can and cannot determine: pose, expression and the visible identity are well
-// constrained; f is only observable through perspective foreshortening, which is comparable
-// to the label noise once the face is farther than ~10 face widths, so far-away faces end on
-// the maxDistance bound (Fit::focalAtBound) and their f is a guess (tests/fitting measures it).
+// What one image can and cannot determine (tests/fitting measures it): pose, expression and
+// the visible identity are well constrained up to ±30° yaw; f only through perspective
+// foreshortening, within 10-20% for a face 30 cm away, not at all for a far face (the search
+// ends on its bound: Fit::focalAtBound). At ±60° yaw the hidden half of the jaw line makes the
+// contour ambiguous: pose and expression stay close, f does not.
 #pragma once
 
 #include <Eigen/Core>
@@ -68,6 +76,10 @@ struct FitOptions {
   double noisePixels = 0;             // when > 0, σ in pixels instead (e.g. synthetic noise)
   double identityPriorScale = 1.0;    // multiplies σ²|u|² (1 = the N(0, I) prior)
   double expressionPriorScale = 1.0;  // w_e
+  // w_s of the sparsity term σ²·w_s·Σe (an L1 prior, linear since e ≥ 0): a shape must
+  // explain more than w_s·e noise-variances of landmark error to be switched on, which keeps
+  // the fit from spreading small weights over look-alike shapes.
+  double expressionSparsity = 100.0;
   // Fixed focal length (pixels); when unset f is searched.
   std::optional<double> focal;
   // Fixed identity; when unset u is fitted.
