@@ -35,13 +35,13 @@ fitting::FitOptions syntheticOptions() {
   return options;
 }
 
-// The model `dde model build` makes by default (30 identity modes); built once from the ICT
-// folder into the test's build folder when no model file exists yet.
+// A 30-identity-mode model, built once from the ICT folder into the test's build folder. Not
+// the default model file: the measured bounds below belong to this model, whatever
+// `dde model build` last wrote (75 modes by default).
 const face::FaceModel& model() {
   static const face::FaceModel instance = [] {
     const fs::path cached = fs::path(DDE_BINARY_DIR) / "tests" / "fitting" / "face_model_test.ddem";
     if (fs::exists(cached)) return face::FaceModel::load(cached);
-    if (fs::exists(face::defaultModelPath())) return face::FaceModel::load(face::defaultModelPath());
     auto built = face::FaceModel::build(face::defaultIctFolder(), 30);
     fs::create_directories(cached.parent_path());
     built.save(cached);

@@ -7,7 +7,10 @@
 #include <fstream>
 
 #include "framework/testing/node_runner.h"
+#include "nodes/capture/frame.h"
 #include "nodes/recording/jsonl.h"
+
+#include <opencv2/imgcodecs.hpp>
 
 namespace dde::recording {
 namespace {
@@ -109,6 +112,33 @@ TEST(JsonlRecorder, AnUncreatablePathFailsAtOpen) {
     EXPECT_EQ(std::string(error.what()).rfind("cannot create recording /proc/dde-no-such-dir/run.jsonl: ", 0), 0u)
         << error.what();
   }
+}
+
+}  // namespace
+}  // namespace dde::recording
+
+namespace dde::recording {
+namespace {
+
+TEST(FrameWriter, WritesEveryNthFrameByItsIndex) {
+  const fs::path folder = fs::temp_directory_path() / "dde_frame_writer";
+  fs::remove_all(folder);
+  testing::NodeRunner runner("FrameWriter", {{"path", (folder / "shot_%04d.png").string()}, {"every", "2"}, {"first", "1"}});
+  for (int i = 0; i < 6; ++i)
+    runner.push("FRAME", capture::VideoFrame{cv::Mat(8, 12, CV_8UC3, cv::Scalar(i * 40, 0, 0)), i, i * 0.04}, i * 40000);
+  runner.run();
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(folder)) names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"shot_0001.png", "shot_0003.png", "shot_0005.png"}));
+  const cv::Mat third = cv::imread((folder / "shot_0005.png").string());
+  EXPECT_EQ(third.at<cv::Vec3b>(0, 0)[0], 200);
+  fs::remove_all(folder);
+}
+
+TEST(FrameWriter, APatternWithoutOneFrameNumberIsRejected) {
+  for (const std::string pattern : {"out/shot.png", "out/%s.png", "out/%d_%d.png", "out/%5x.png"})
+    EXPECT_THROW(testing::NodeRunner("FrameWriter", {{"path", pattern}}).run(), std::invalid_argument) << pattern;
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 // End-to-end: the main job (graphs/video.yaml) on both sample clips. Every frame reaches the
-// recording in order, a face is tracked in at least 98% of frames, and the landmarks stay on
+// recording in order (and the overlay video; tracked frames the CSV), a face is tracked in at least 98% of frames, and the landmarks stay on
 // the face: compared with dlib's detector + ERT landmarks on every 25th frame (where dlib is
 // installed), else with the Viola-Jones face box.
 #include <gtest/gtest.h>
@@ -25,12 +25,17 @@ namespace fs = std::filesystem;
 struct Recording {
   std::vector<std::int64_t> frames;
   std::map<std::int64_t, Eigen::MatrixX2d> landmarks;  // tracked frames only
+  int csvRows = 0;         // Live Link CSV rows, header excluded
+  int overlayFrames = 0;   // frames in the overlay MP4
 };
 
 Recording runMainJob(const std::string& clip) {
-  const fs::path out = fs::temp_directory_path() / ("dde_video_graph_" + clip + ".jsonl");
-  const GraphLoadResult loaded = loadGraph(
-      "graphs/video.yaml", {"source.path=" + (dataDir() / "videos" / clip).string(), "record.path=" + out.string()});
+  const fs::path folder = fs::temp_directory_path() / ("dde_video_graph_" + clip);
+  const fs::path out = folder / "tracks.jsonl";
+  const GraphLoadResult loaded =
+      loadGraph("graphs/video.yaml", {"source.path=" + (dataDir() / "videos" / clip).string(),
+                                      "record.path=" + out.string(), "csv.path=" + (folder / "tracks.csv").string(),
+                                      "overlay.path=" + (folder / "overlay.mp4").string()});
   EXPECT_TRUE(loaded.ok()) << (loaded.errors.empty() ? "" : loaded.errors.front().message);
   GraphRunner runner(loaded.graph);
   const RunResult result = runner.run();
@@ -47,7 +52,12 @@ Recording runMainJob(const std::string& clip) {
       points.row(k) << frame["faces"][0]["landmarks"][k][0].as<double>(), frame["faces"][0]["landmarks"][k][1].as<double>();
     recording.landmarks[recording.frames.back()] = points;
   }
-  fs::remove(out);
+  std::ifstream csv(folder / "tracks.csv");
+  for (std::string line; std::getline(csv, line);) ++recording.csvRows;
+  --recording.csvRows;
+  cv::VideoCapture overlay((folder / "overlay.mp4").string());
+  for (cv::Mat image; overlay.read(image);) ++recording.overlayFrames;
+  fs::remove_all(folder);
   return recording;
 }
 
@@ -60,6 +70,8 @@ void expectTrackedOnTheFace(const std::string& clip, std::int64_t frameCount) {
   const double trackedShare = double(recording.landmarks.size()) / double(frameCount);
   std::printf("%s: tracked %.1f%% of %lld frames\n", clip.c_str(), 100 * trackedShare, static_cast<long long>(frameCount));
   EXPECT_GE(trackedShare, 0.98);
+  EXPECT_EQ(recording.csvRows, static_cast<int>(recording.landmarks.size())) << "one CSV row per tracked frame";
+  EXPECT_EQ(recording.overlayFrames, frameCount) << "one overlay frame per frame";
 
   cv::VideoCapture video((dataDir() / "videos" / clip).string());
   const detection::FaceDetector detector;

@@ -1,0 +1,16 @@
+# webcam.yaml: live tracking from a V4L2 webcam (/dev/video0), recorded as JSON lines and
+# streamed to a VTuber app over the VMC protocol (VSeeFace, VNyan, ... listening on
+# 127.0.0.1:39539). Stop with Ctrl-C; unplugging the camera pauses tracking until it is back.
+#
+#   build/dde run graphs/webcam.yaml
+#   build/dde run graphs/webcam.yaml --set camera.device=/dev/video2 --set vmc.port=39540
+max_in_flight: 2                # live input: keep latency low rather than queue frames
+nodes:
+  - {name: camera, type: V4L2Capture, params: {device: /dev/video0, width: 640, height: 480, fps: 30}}
+  - {name: track, type: LandmarkFitTracker, params: {landmark_model: models/cpr2d.bin}}
+  - {name: record, type: JsonlRecorder, params: {path: out/webcam.jsonl}}
+  - {name: vmc, type: VmcSender, params: {host: 127.0.0.1, port: 39539}}
+edges:
+  - camera.FRAME -> track.FRAME
+  - track.TRACKS -> record.TRACKS
+  - track.TRACKS -> vmc.TRACKS
