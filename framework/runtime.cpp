@@ -1,6 +1,7 @@
 #include "framework/runtime.h"
 
 #include <oneapi/tbb/flow_graph.h>
+#include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/task_arena.h>
 
 #include <chrono>
@@ -447,7 +448,11 @@ class GraphRunner::Impl {
   const GraphSpec& graph_;
   // One thread more than the cores: a source waiting for its next frame (a camera, a paced
   // Counter) holds a thread while it blocks, and must not leave a core idle.
-  tbb::task_arena arena_{static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) + 1};
+  // oneTBB keeps its worker pool at cores - 1 unless told otherwise (and warns when an arena
+  // asks for more), so lift the limit for as long as this runner lives.
+  const int threads_ = static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) + 1;
+  tbb::global_control workerLimit_{tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads_)};
+  tbb::task_arena arena_{threads_};
   std::optional<flow::graph> flowGraph_;  // built in run(), inside arena_; outlives owned_
   std::vector<std::unique_ptr<flow::graph_node>> owned_;
   std::deque<RuntimeNode> nodes_;  // stable addresses: TBB bodies hold references
