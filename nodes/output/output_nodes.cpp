@@ -2,11 +2,8 @@
 //
 //   VmcSender    streams the face to a VMC receiver (VSeeFace, VNyan, ...) over OSC/UDP (vmc.h).
 //   CsvRecorder  writes a Live Link Face CSV take, one row per frame with a face (live_link_csv.h).
-#include <fcntl.h>
 #include <spdlog/spdlog.h>
-#include <unistd.h>
 
-#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -16,6 +13,7 @@
 #include "nodes/output/live_link_csv.h"
 #include "nodes/output/select_face.h"
 #include "nodes/output/vmc.h"
+#include "nodes/recording/line_file.h"
 
 namespace dde::output {
 namespace {
@@ -94,51 +92,21 @@ class CsvRecorderNode : public Node {
     if (fps_ < 1 || fps_ > 1000)
       throw std::invalid_argument("CsvRecorder: fps is " + std::to_string(fps_) + ", expected 1..1000");
     face_ = params.get<std::int64_t>("face");
-    const std::filesystem::path parent = std::filesystem::path(path_).parent_path();
-    std::error_code error;
-    if (!parent.empty()) std::filesystem::create_directories(parent, error);
-    fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw std::runtime_error("cannot create CSV " + path_ + ": " + std::strerror(errno));
-    writeLine(liveLinkHeader());
+    file_ = std::make_unique<recording::LineFile>(path_, "CSV", "rows", /*headerLines=*/1);
+    file_->append(liveLinkHeader());
   }
   void process(ProcessContext& ctx) override {
     const auto& tracks = ctx.get<tracking::FaceTracks>("TRACKS");
     const tracking::FaceTrack* face = selectFace(tracks, face_);
     if (!face) return;
-    writeLine(liveLinkRow(*face, tracks.seconds, static_cast<int>(fps_)));
-    ++rows_;
+    file_->append(liveLinkRow(*face, tracks.seconds, static_cast<int>(fps_)));
   }
-  void close() override {
-    if (fd_ >= 0) ::close(fd_);
-    fd_ = -1;
-  }
-  ~CsvRecorderNode() override { close(); }
+  void close() override { file_.reset(); }
 
  private:
-  void writeLine(std::string line) {
-    line += '\n';
-    const char* data = line.data();
-    std::size_t left = line.size();
-    while (left > 0) {
-      const ssize_t written = ::write(fd_, data, left);
-      if (written < 0 && errno == EINTR) continue;
-      if (written < 0) {
-        const int error = errno;
-        // Cut a half-written row off so the file stays a valid CSV.
-        if (::ftruncate(fd_, bytes_) != 0) { /* nothing more to save on a failing disk */ }
-        throw std::runtime_error("cannot write CSV " + path_ + " after " + std::to_string(rows_) +
-                                 " rows: " + std::strerror(error) + " (the rows before are kept)");
-      }
-      data += written;
-      left -= static_cast<std::size_t>(written);
-    }
-    bytes_ += static_cast<off_t>(line.size());
-  }
-
   std::string path_;
-  std::int64_t fps_ = 30, face_ = -1, rows_ = 0;
-  int fd_ = -1;
-  off_t bytes_ = 0;
+  std::int64_t fps_ = 30, face_ = -1;
+  std::unique_ptr<recording::LineFile> file_;
 };
 DDE_NODE(CsvRecorder, CsvRecorderNode);
 
