@@ -39,6 +39,13 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
-cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDDE_SANITIZE="$sanitize"
+# Release (no debug info) keeps a cold build of both trees within CI's time on 2 cores; the
+# sanitizer tree builds at -O1 (ASan's recommendation) and skips the benchmark programs.
+if [ "$sanitize" = ON ]; then
+  flags=(-DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" -DDDE_BUILD_BENCHMARKS=OFF)
+else
+  flags=(-DCMAKE_BUILD_TYPE=Release)
+fi
+cmake -S . -B "$build_dir" -G Ninja -DDDE_SANITIZE="$sanitize" "${flags[@]}"
 cmake --build "$build_dir" -j "$(nproc)"
 "$build_dir/dde" model build --out "$build_dir/face_model.ddem"  # the face model (nodes/face_model) from ICT-FaceKit
