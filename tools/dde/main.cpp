@@ -31,7 +31,9 @@ const std::vector<Command>& commands() {
 namespace {
 void printUsage(std::ostream& out) {
   out << "Usage: dde COMMAND [ARGS...]\n\n"
-         "Real-time single-camera 3D face tracker (Displaced Dynamic Expression regression).\n\n"
+         "Real-time single-camera 3D face tracker after Displaced Dynamic Expression regression\n"
+         "(Cao et al. 2014): graphs of capture, tracking and output nodes, and the tools that\n"
+         "build, train and evaluate its models.\n\n"
          "Commands:\n";
   for (const auto& command : dde::cli::commands())
     out << "  " << command.name << std::string(12 - std::min<std::size_t>(11, command.name.size()), ' ')
