@@ -100,7 +100,7 @@ void expectTrackedOnTheFace(const std::string& clip, std::int64_t frameCount) {
   const double median = errors[errors.size() / 2];
   std::printf("%s: median landmark distance to %s: %.3f (of the inter-ocular distance)\n", clip.c_str(),
               dlib ? "dlib" : "the face box", median);
-  // Measured with the default model: ~0.05 of the inter-ocular distance from dlib; 0.15 is
+  // Measured with the default model: 0.09 of the inter-ocular distance from dlib; 0.15 is
   // about a quarter of an eye's width, far off the face it would be > 0.5.
   EXPECT_LT(median, dlib ? 0.15 : 0.5);
 }
