@@ -1,5 +1,7 @@
 #include "nodes/dataset/dataset.h"
 
+#include "framework/binary_io.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -61,15 +63,6 @@ std::string photoKey(const std::string& name) {
   for (std::size_t i = underscore + 1; i < name.size(); ++i)
     if (name[i] < '0' || name[i] > '9') return name;
   return name.substr(0, underscore);
-}
-
-std::uint64_t fnv1a64(std::string_view text) {
-  std::uint64_t hash = 14695981039346656037ull;  // FNV-1a 64-bit offset basis
-  for (unsigned char c : text) {
-    hash ^= c;
-    hash *= 1099511628211ull;  // FNV-1a 64-bit prime
-  }
-  return hash;
 }
 
 }  // namespace

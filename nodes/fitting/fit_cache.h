@@ -39,7 +39,7 @@ class FitCacheError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-inline constexpr std::uint32_t kFitCacheVersion = 1;
+inline constexpr std::uint32_t kFitCacheVersion = 2;  // 2: the shared binary layout (framework/binary_io.h)
 
 struct FittedFace {
   std::string name;                  // dataset name, e.g. "afw/1051618982_1"

@@ -3,7 +3,7 @@
 # dlib ERT peer used by `dde eval`.
 find_package(dlib QUIET)
 set(regression_sources
-  binary_io.cpp triangle_features.cpp boosted_regressor.cpp regressor_trainer.cpp
+  triangle_features.cpp boosted_regressor.cpp regressor_trainer.cpp
   landmark_model_2d.cpp landmark_trainer_2d.cpp landmark_metrics.cpp)
 if(dlib_FOUND)
   message(STATUS "regression: dlib ${dlib_VERSION} found, dde eval compares with dlib's ERT")

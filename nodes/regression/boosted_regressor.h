@@ -12,7 +12,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "nodes/regression/binary_io.h"
+#include "framework/binary_io.h"
 #include "nodes/regression/shape_placement.h"
 #include "nodes/regression/triangle_features.h"
 

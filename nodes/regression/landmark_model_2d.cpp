@@ -7,6 +7,11 @@
 
 namespace dde::regression {
 
+namespace {
+const BinaryFormat kFileFormat{LandmarkModel2d::kMagic, LandmarkModel2d::kFormatVersion, "DDECPR2D model",
+                               "retrain it with dde train"};
+}  // namespace
+
 cv::Rect2d boundingBox(const Points2d& points) {
   const Eigen::RowVector2d low = points.colwise().minCoeff(), high = points.colwise().maxCoeff();
   return {low.x(), low.y(), high.x() - low.x(), high.y() - low.y()};
@@ -165,11 +170,11 @@ void LandmarkModel2d::save(const std::filesystem::path& file) const {
   out.put(detectorMapping.scaleY);
   out.put<std::int32_t>(detectorMapping.samples);
   regressor.save(out);
-  writeModelFile(file, kMagic, kFormatVersion, out.bytes());
+  writeBinaryFile(file, kFileFormat, out.bytes());
 }
 
 LandmarkModel2d LandmarkModel2d::load(const std::filesystem::path& file) {
-  const std::string payload = readModelFile(file, kMagic, kFormatVersion);
+  const std::string payload = readBinaryFile(file, kFileFormat);
   BinaryReader in(payload, "model file " + file.string());
   LandmarkModel2d model;
   model.trainingFingerprint = in.get<std::uint64_t>("training fingerprint");

@@ -81,7 +81,7 @@ class LandmarkModel2d {
   Points2d initialShape(const cv::Rect2d& box, int guesses = -1) const;
 
   void save(const std::filesystem::path& file) const;
-  // Throws ModelFileError naming the file when it is missing, corrupt or of another version.
+  // Throws BinaryFileError naming the file when it is missing, corrupt or of another version.
   static LandmarkModel2d load(const std::filesystem::path& file);
 };
 

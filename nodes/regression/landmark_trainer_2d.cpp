@@ -187,7 +187,7 @@ LandmarkModel2d LandmarkTrainer2d::train(const std::vector<LabelledImage>& image
         std::fprintf(stderr, "[train] ignoring checkpoint %s: made by another configuration or image set\n",
                      checkpoint.string().c_str());
       }
-    } catch (const ModelFileError& e) {
+    } catch (const BinaryFileError& e) {
       std::fprintf(stderr, "[train] ignoring unusable checkpoint: %s\n", e.what());
     }
   }

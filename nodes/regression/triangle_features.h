@@ -11,7 +11,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "nodes/regression/binary_io.h"
+#include "framework/binary_io.h"
 #include "nodes/regression/shape_placement.h"
 
 namespace dde::regression {

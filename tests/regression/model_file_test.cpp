@@ -31,7 +31,7 @@ void writeBytes(const std::filesystem::path& file, const std::string& bytes) {
 std::string loadError(const std::filesystem::path& file) {
   try {
     LandmarkModel2d::load(file);
-  } catch (const ModelFileError& e) {
+  } catch (const BinaryFileError& e) {
     return e.what();
   }
   return "";

@@ -1,4 +1,4 @@
-// Versioned, checksummed binary model files for the regression module. A file is
+// Versioned, checksummed binary files (the regressor's model, the fit cache). A file is
 //   magic (8 bytes) | format version (u32) | payload size (u64) | FNV-1a 64 of payload | payload
 // so a truncated, corrupt or foreign file is rejected with a sentence naming the file
 // before any of it is interpreted. Values are little-endian (the only byte order we build on).
@@ -13,10 +13,10 @@
 #include <type_traits>
 #include <vector>
 
-namespace dde::regression {
+namespace dde {
 
-// Thrown for any model file that cannot be used (missing, corrupt, wrong kind or version).
-class ModelFileError : public std::runtime_error {
+// Thrown for any such file that cannot be used (missing, corrupt, wrong kind or version).
+class BinaryFileError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
@@ -87,12 +87,18 @@ class BinaryReader {
   std::size_t offset_ = 0;
 };
 
-// Writes payload under an 8-character magic tag and a version, atomically (temp + rename).
-void writeModelFile(const std::filesystem::path& file, std::string_view magic,
-                    std::uint32_t version, const std::string& payload);
-// Returns the payload; throws ModelFileError naming the file when it is missing, of another
-// kind, of another version, truncated or fails the checksum.
-std::string readModelFile(const std::filesystem::path& file, std::string_view magic,
-                          std::uint32_t version);
+// One kind of file: its tag, its version and how messages speak of it.
+struct BinaryFormat {
+  std::string_view magic;  // 8 characters
+  std::uint32_t version;
+  std::string name;        // "DDECPR2D model", "fit cache"
+  std::string remedy;      // how to get a good file: "retrain it", "re-run `dde fit`"
+};
 
-}  // namespace dde::regression
+// Writes payload under the format's header, atomically (temporary file + rename).
+void writeBinaryFile(const std::filesystem::path& file, const BinaryFormat& format, const std::string& payload);
+// Returns the payload; throws BinaryFileError naming the file when it is missing, of another
+// kind, of another version, truncated or fails the checksum.
+std::string readBinaryFile(const std::filesystem::path& file, const BinaryFormat& format);
+
+}  // namespace dde
