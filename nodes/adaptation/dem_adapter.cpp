@@ -21,8 +21,7 @@ Eigen::VectorXd flatten(const dataset::Landmarks& points) {
 }  // namespace
 
 DemAdapter::DemAdapter(const face::FaceModel& model, Calibration initial, AdapterOptions options)
-    : model_(model), options_(options), fitter_(model), selector_(options.selection),
-      calibration_(std::move(initial)) {
+    : model_(model), options_(options), fitter_(model), calibration_(std::move(initial)) {
   if (calibration_.identity.size() == 0) calibration_.identity = Eigen::VectorXd::Zero(model.identityCount());
   if (calibration_.identity.size() != model.identityCount())
     throw std::invalid_argument("the initial identity has " + std::to_string(calibration_.identity.size()) +
@@ -30,17 +29,28 @@ DemAdapter::DemAdapter(const face::FaceModel& model, Calibration initial, Adapte
   if (!(calibration_.focal > 0)) throw std::invalid_argument("the initial focal length must be positive");
 }
 
-bool DemAdapter::addFrame(const fitting::Observation& image, const fitting::ShapeFit& tracked) {
-  if (!selector_.consider(KeyframeSelector::expressionRotationVector(tracked.pose.rotation, tracked.expression)))
-    return false;
+void DemAdapter::addKeyframe(const fitting::Observation& image, const fitting::ShapeFit& tracked) {
   keyframes_.push_back({image, tracked});
   adapt();
-  return true;
+}
+
+std::vector<Eigen::VectorXd> DemAdapter::keyframeVectors() const {
+  std::vector<Eigen::VectorXd> vectors;
+  vectors.reserve(keyframes_.size());
+  for (const Keyframe& keyframe : keyframes_)
+    vectors.push_back(KeyframeSelector::expressionRotationVector(keyframe.shape.pose.rotation, keyframe.shape.expression));
+  return vectors;
+}
+
+void DemAdapter::setFocal(double focal) {
+  if (!(focal > 0)) throw std::invalid_argument("the focal length must be positive");
+  const double scale = focal / calibration_.focal;
+  for (Keyframe& keyframe : keyframes_) keyframe.shape.pose.translation.z() *= scale;
+  calibration_.focal = focal;
 }
 
 void DemAdapter::reset() {
   keyframes_.clear();
-  selector_ = KeyframeSelector(options_.selection);
   calibration_.identity.setZero();
 }
 
@@ -117,13 +127,8 @@ void DemAdapter::solveFocal() {
 }
 
 void DemAdapter::refitKeyframes() {
-  std::vector<Eigen::VectorXd> vectors;
-  vectors.reserve(keyframes_.size());
-  for (Keyframe& keyframe : keyframes_) {
+  for (Keyframe& keyframe : keyframes_)
     keyframe.shape = fitter_.fitShape(keyframe.image, calibration_.identity, calibration_.focal, &keyframe.shape);
-    vectors.push_back(KeyframeSelector::expressionRotationVector(keyframe.shape.pose.rotation, keyframe.shape.expression));
-  }
-  selector_.replace(std::move(vectors));
 }
 
 }  // namespace dde::adaptation

@@ -11,9 +11,9 @@
 //      foreshortening), a 1D search (see solveFocal).
 //   3. re-fit (e, R, t) of every keyframe for the new (u, f) (fitting::Fitter::fitShape).
 //
-// One adaptation step runs each time the selector (keyframe_selector.h) accepts a frame; the
-// paper solves u and f once per step, not alternating to convergence (its time budget).
-// Not thread-safe: the asynchronous Adapt node owns one per user.
+// One adaptation step runs each time the selector (keyframe_selector.h, run by the tracker)
+// accepts a frame; the paper solves u and f once per step, not alternating to convergence
+// (its time budget). Not thread-safe: the asynchronous DemAdaptation node owns one per user.
 #pragma once
 
 #include <memory>
@@ -31,7 +31,6 @@ struct Calibration {
 };
 
 struct AdapterOptions {
-  KeyframeSelectorOptions selection;
   double noiseFraction = 0.01;  // σ as a fraction of the face size, as fitting::FitOptions
   int identityIterations = 3;   // Gauss-Newton steps for u per adaptation step (measured:
                                 // the third changes the landmark error by < 1%)
@@ -43,13 +42,19 @@ class DemAdapter {
   // identity and the first frame's focal-length search, paper §5 "Initialization").
   DemAdapter(const face::FaceModel& model, Calibration initial, AdapterOptions options = {});
 
-  // Offers one tracked frame: its landmarks and the shape vector tracking gave it under the
-  // current calibration. Returns true when the frame became a keyframe and an adaptation
-  // step updated calibration().
-  bool addFrame(const fitting::Observation& image, const fitting::ShapeFit& tracked);
+  // Adds a representative frame (one the selector accepted): its landmarks and the shape
+  // vector tracking gave it under the current calibration; then runs one adaptation step.
+  void addKeyframe(const fitting::Observation& image, const fitting::ShapeFit& tracked);
 
   const Calibration& calibration() const { return calibration_; }
   int keyframeCount() const { return static_cast<int>(keyframes_.size()); }
+  // V = (R, e) of every keyframe as last re-fitted: the selector's new set (paper §5.2, "the
+  // PCA space for frame selection is updated accordingly").
+  std::vector<Eigen::VectorXd> keyframeVectors() const;
+
+  // The camera is shared by all users of one camera: another user's adaptation moved f.
+  // The keyframes' distances move with it (same image size, see solveFocal).
+  void setFocal(double focal);
 
   // A new user: forget the keyframes, the identity back to the mean; the focal length stays
   // (the camera did not change).
@@ -69,7 +74,6 @@ class DemAdapter {
   const face::FaceModel& model_;
   AdapterOptions options_;
   fitting::Fitter fitter_;
-  KeyframeSelector selector_;
   Calibration calibration_;
   std::vector<Keyframe> keyframes_;
   std::unique_ptr<face::LandmarkEvaluator> evaluator_;  // for the current identity

@@ -60,8 +60,14 @@ TEST(DemAdapter, ResetForgetsTheUserButKeepsTheCamera) {
   const Sequence sequence = makeSequence(30);
   const fitting::Fitter tracker(model);
   DemAdapter adapter(model, {Eigen::VectorXd::Zero(model.identityCount()), 800});
-  for (const auto& frame : sequence.frames)
-    adapter.addFrame(frame, tracker.fitShape(frame, adapter.calibration().identity, adapter.calibration().focal));
+  KeyframeSelector selector;
+  for (const auto& frame : sequence.frames) {
+    const fitting::ShapeFit shape = tracker.fitShape(frame, adapter.calibration().identity, adapter.calibration().focal);
+    if (selector.consider(KeyframeSelector::expressionRotationVector(shape.pose.rotation, shape.expression))) {
+      adapter.addKeyframe(frame, shape);
+      selector.replace(adapter.keyframeVectors());
+    }
+  }
   ASSERT_GT(adapter.keyframeCount(), 0);
   const double focal = adapter.calibration().focal;
   adapter.reset();
