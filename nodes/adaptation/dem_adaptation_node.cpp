@@ -1,0 +1,92 @@
+// DemAdaptation: the asynchronous DEM adaptation of paper §5.2 (Fig. 2's right half). It owns
+// one DemAdapter per user; each representative frame the tracker sends runs one adaptation
+// step for its user and the node emits every user's latest calibration, which reaches the
+// tracker over a back edge. The focal length is shared by all users of one camera: the first
+// frame of all first searches it (paper §5 "Initialization", the fitting module's search),
+// and each step's result becomes every user's.
+//   YAML: - {name: adapt, type: DemAdaptation, async: true}
+//         edges: track.KEYFRAMES -> adapt.KEYFRAMES; back: adapt.CALIBRATION -> track.CALIBRATION
+#include <map>
+
+#include <spdlog/spdlog.h>
+
+#include "framework/node.h"
+#include "nodes/adaptation/adaptation_packets.h"
+#include "nodes/face_model/face_model.h"
+
+namespace dde::adaptation {
+namespace {
+
+class DemAdaptationNode : public Node {
+ public:
+  static void contract(NodeContract& c) {
+    c.summary("adapts each user's identity and the camera's focal length from representative frames (async)")
+        .input<Keyframes>("KEYFRAMES", "representative frames from the tracker")
+        .output<Calibrations>("CALIBRATION", "every user's latest calibration (feeds a back edge)")
+        .param<std::string>("face_model", "", "the face model file; empty: the one dde model build wrote")
+        .param<bool>("search_focal", true, "search the focal length on the first representative frame")
+        .param<std::int64_t>("max_users", 16, "users remembered at once (the oldest is forgotten)");
+  }
+
+  void open(const NodeParams& params) override {
+    const std::string path = params.get<std::string>("face_model");
+    model_ = std::make_unique<face::FaceModel>(
+        face::FaceModel::load(path.empty() ? face::defaultModelPath() : std::filesystem::path(path)));
+    searchFocal_ = params.get<bool>("search_focal");
+    maxUsers_ = static_cast<std::size_t>(std::max<std::int64_t>(1, params.get<std::int64_t>("max_users")));
+  }
+
+  void process(ProcessContext& ctx) override {
+    for (KeyframeSample sample : ctx.get<Keyframes>("KEYFRAMES").samples) {
+      if (focal_ == 0) initialiseFocal(sample);
+      // The sample was tracked under its own focal length: bring it to the current one
+      // (same image size, so the face's distance scales with f).
+      sample.shape.pose.translation.z() *= focal_ / sample.focal;
+      auto found = users_.find(sample.user);
+      if (found == users_.end()) {
+        if (users_.size() >= maxUsers_) users_.erase(users_.begin());  // the lowest number is the oldest
+        found = users_.emplace(sample.user, User{sample.track, std::make_unique<DemAdapter>(
+                                                                   *model_, Calibration{{}, focal_, 0})}).first;
+      }
+      User& user = found->second;
+      user.track = sample.track;
+      user.adapter->setFocal(focal_);
+      user.adapter->addKeyframe(sample.image, sample.shape);
+      focal_ = user.adapter->calibration().focal;
+      ++focalSteps_;
+    }
+    Calibrations out;
+    out.focal = focal_;
+    out.focalSteps = focalSteps_;
+    for (const auto& [number, user] : users_)
+      out.users.push_back({user.track, number, user.adapter->calibration(), user.adapter->keyframeVectors()});
+    ctx.emit("CALIBRATION", std::move(out));
+  }
+
+ private:
+  struct User {
+    int track = 0;
+    std::unique_ptr<DemAdapter> adapter;
+  };
+
+  void initialiseFocal(const KeyframeSample& sample) {
+    focal_ = sample.focal;
+    if (!searchFocal_) return;
+    const fitting::Fitter fitter(*model_);
+    const fitting::Fit fit = fitter.fit(sample.image);
+    focal_ = fit.focal;
+    spdlog::info("adaptation: focal length {:.0f} px from the first representative frame{}", focal_,
+                 fit.focalAtBound ? " (at the search bound: the face is too far for perspective to tell)" : "");
+  }
+
+  std::unique_ptr<face::FaceModel> model_;
+  bool searchFocal_ = true;
+  std::size_t maxUsers_ = 16;
+  double focal_ = 0;
+  int focalSteps_ = 0;
+  std::map<std::uint64_t, User> users_;
+};
+DDE_NODE(DemAdaptation, DemAdaptationNode);
+
+}  // namespace
+}  // namespace dde::adaptation
