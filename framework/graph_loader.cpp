@@ -33,6 +33,8 @@ namespace {
 
 // Includes deeper than this are surely a mistake (real graphs nest two or three levels).
 constexpr int kMaxIncludeDepth = 16;
+// Graph files are a few kB; anything past this is not one (and may never end: /dev/zero).
+constexpr std::size_t kMaxGraphFileBytes = std::size_t{16} << 20;
 
 struct PortRef {
   std::string node, port;  // full node name
@@ -106,17 +108,32 @@ class GraphLoader {
       return false;
     }
     std::ifstream in(file);
-    std::ostringstream content;
-    if (in) content << in.rdbuf();
-    if (!in || std::filesystem::is_directory(file)) {
-      const std::string why = std::filesystem::exists(file) ? "it is not a readable file" : "no such file";
+    std::string content;
+    bool tooLarge = false;
+    if (in && !std::filesystem::is_directory(file)) {
+      // Bounded: a device such as /dev/zero named by mistake must not read forever.
+      char chunk[65536];
+      while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+        content.append(chunk, static_cast<std::size_t>(in.gcount()));
+        if (content.size() > kMaxGraphFileBytes) {
+          tooLarge = true;
+          break;
+        }
+      }
+      if (in.bad()) in.setstate(std::ios::failbit);
+      else in.clear();
+    }
+    if (!in || tooLarge || std::filesystem::is_directory(file)) {
+      const std::string why = tooLarge ? "it is larger than " + std::to_string(kMaxGraphFileBytes >> 20) + " MB, not a graph"
+                              : std::filesystem::exists(file) ? "it is not a readable file"
+                                                              : "no such file";
       if (includedFrom) error(*includedFrom, "cannot read included graph '" + fileName + "': " + why);
       else error({fileName, 1, 1}, "cannot read graph file: " + why);
       return false;
     }
     YAML::Node root;
     try {
-      root = YAML::Load(content.str());
+      root = YAML::Load(content);
     } catch (const YAML::ParserException& e) {
       error({fileName, e.mark.line + 1, e.mark.column + 1}, "YAML syntax error: " + e.msg);
       return false;

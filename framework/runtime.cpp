@@ -8,6 +8,7 @@
 #include <condition_variable>
 #include <algorithm>
 #include <deque>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -148,24 +149,30 @@ class GraphRunner::Impl {
     LatencyHistogram latency;
   };
 
+  // SEQ: the frame being processed when it throws (0 outside a frame: open, close).
   template <class Function>
-  bool guard(RuntimeNode& node, const char* phase, Function&& function) {
+  bool guard(RuntimeNode& node, const char* phase, Function&& function, std::uint64_t seq = 0) {
     try {
       function();
       return true;
     } catch (const std::exception& error) {
-      fail(node, phase, error.what());
+      fail(node, phase, error.what(), seq);
     } catch (...) {
-      fail(node, phase, "unknown exception");
+      fail(node, phase, "unknown exception", seq);
     }
     return false;
   }
 
-  void fail(RuntimeNode& node, const char* phase, const std::string& what) {
+  void fail(RuntimeNode& node, const char* phase, const std::string& what, std::uint64_t seq) {
     std::lock_guard lock(errorMutex_);
+    if (seq < failedSeq_.load()) failedSeq_.store(seq);  // before failed_, which readers test first
     if (!failed_.exchange(true))
       firstError_ = "node '" + node.spec->name + "' (" + node.spec->type->name + ") failed in " + phase + ": " + what;
   }
+
+  // After a failure the run ends, but frames older than the failing one still finish: what
+  // the nodes before a recorder computed must reach the recording, not vanish with the error.
+  bool abandoned(const Frame& frame) const { return failed_.load() && frame.seq >= failedSeq_.load(); }
 
   // Topological order over main-path edges (the graph is a validated DAG on them).
   void computeOrder() {
@@ -309,40 +316,46 @@ class GraphRunner::Impl {
     flow::make_edge(*stream, *node.entry);
   }
 
+  // Calls the source until it emits (a frame), ends its stream, fails or a stop is asked for.
+  // A call that emits nothing is no frame: a camera waiting for its next frame, or for its
+  // device to come back, returns empty-handed and is called again.
   Frame runSource(RuntimeNode& node, tbb::flow_control& control) {
-    if (sourceEnded_ || stop_.load() || failed_.load()) {
-      control.stop();
-      return {};
+    for (;;) {
+      if (sourceEnded_ || stop_.load() || failed_.load()) {
+        control.stop();
+        return {};
+      }
+      Frame frame;
+      frame.seq = nextSeq_;
+      frame.packets.resize(node.contract->outputs().size());
+      ProcessContext context(*node.contract, node.spec->name, static_cast<Timestamp>(nextSeq_), {}, frame.packets);
+      auto emitted = [&] { return std::any_of(frame.packets.begin(), frame.packets.end(), [](const Packet& p) { return !p.empty(); }); };
+      const bool ok = guard(node, "process", [&] {
+        const auto begin = Clock::now();
+        node.impl->process(context);
+        node.latency.record(static_cast<std::uint64_t>((Clock::now() - begin).count()));
+        node.calls.fetch_add(1, std::memory_order_relaxed);
+        if (!emitted()) return;  // nothing sent: no timestamp to check
+        if (nextSeq_ > 0 && context.timestamp() <= lastSourceTimestamp_)
+          throw std::runtime_error("timestamps must increase, got " + std::to_string(context.timestamp()) + " after " +
+                                   std::to_string(lastSourceTimestamp_));
+      }, nextSeq_);
+      const bool anyOutput = emitted();
+      if (!ok || (context.endOfStreamRequested() && !anyOutput)) {
+        control.stop();
+        return {};
+      }
+      if (!anyOutput) continue;
+      sourceEnded_ = context.endOfStreamRequested();
+      frame.timestamp = context.timestamp();
+      lastSourceTimestamp_ = frame.timestamp;
+      for (auto& packet : frame.packets)
+        if (!packet.empty()) packet = packet.at(frame.timestamp);
+      finishOutputs(node, frame.packets);
+      frame.token = std::make_shared<FrameToken>(terminalCount_);
+      ++nextSeq_;
+      return frame;
     }
-    Frame frame;
-    frame.seq = nextSeq_;
-    frame.packets.resize(node.contract->outputs().size());
-    ProcessContext context(*node.contract, node.spec->name, static_cast<Timestamp>(nextSeq_), {}, frame.packets);
-    const bool ok = guard(node, "process", [&] {
-      const auto begin = Clock::now();
-      node.impl->process(context);
-      node.latency.record(static_cast<std::uint64_t>((Clock::now() - begin).count()));
-      node.calls.fetch_add(1, std::memory_order_relaxed);
-      const bool anyOutput = std::any_of(frame.packets.begin(), frame.packets.end(), [](const Packet& p) { return !p.empty(); });
-      if (context.endOfStreamRequested() && !anyOutput) return;  // nothing more to send
-      if (nextSeq_ > 0 && context.timestamp() <= lastSourceTimestamp_)
-        throw std::runtime_error("timestamps must increase, got " + std::to_string(context.timestamp()) + " after " +
-                                 std::to_string(lastSourceTimestamp_));
-    });
-    const bool anyOutput = std::any_of(frame.packets.begin(), frame.packets.end(), [](const Packet& p) { return !p.empty(); });
-    if (!ok || (context.endOfStreamRequested() && !anyOutput)) {
-      control.stop();
-      return {};
-    }
-    sourceEnded_ = context.endOfStreamRequested();
-    frame.timestamp = context.timestamp();
-    lastSourceTimestamp_ = frame.timestamp;
-    for (auto& packet : frame.packets)
-      if (!packet.empty()) packet = packet.at(frame.timestamp);
-    finishOutputs(node, frame.packets);
-    frame.token = std::make_shared<FrameToken>(terminalCount_);
-    ++nextSeq_;
-    return frame;
   }
 
   // Gathers the node's inputs for one frame: main-path packets from the frame, back edges'
@@ -373,14 +386,14 @@ class GraphRunner::Impl {
   void processOne(RuntimeNode& node, const Frame& frame, std::vector<Packet>& outputs) {
     bool anyMainInput = false;
     std::vector<Packet> inputs = gatherInputs(node, frame, anyMainInput);
-    if (!anyMainInput || failed_.load()) return;
+    if (!anyMainInput || abandoned(frame)) return;
     ProcessContext context(*node.contract, node.spec->name, frame.timestamp, inputs, outputs);
     guard(node, "process", [&] {
       const auto begin = Clock::now();
       node.impl->process(context);
       node.latency.record(static_cast<std::uint64_t>((Clock::now() - begin).count()));
       node.calls.fetch_add(1, std::memory_order_relaxed);
-    });
+    }, frame.seq);
     finishOutputs(node, outputs);
   }
 
@@ -468,6 +481,7 @@ class GraphRunner::Impl {
   bool sourceEnded_ = false;
 
   std::atomic<bool> stop_{false}, failed_{false};
+  std::atomic<std::uint64_t> failedSeq_{std::numeric_limits<std::uint64_t>::max()};  // the first failing frame
   std::mutex errorMutex_;
   std::string firstError_;
 };

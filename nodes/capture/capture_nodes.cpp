@@ -183,7 +183,7 @@ class V4l2CaptureNode : public Node {
       throw std::invalid_argument("format must be auto, yuyv or mjpeg, got '" + format + "'");
     maxFrames_ = params.get<std::int64_t>("max_frames");
     reconnectMs_ = static_cast<int>(params.get<std::int64_t>("reconnect_ms"));
-    camera_ = std::make_unique<V4l2Camera>(request_);  // a missing camera fails the run here
+    camera_ = std::make_unique<V4l2Camera>(request_, captureNodeV4l2Api());  // a missing camera fails the run here
     spdlog::info("camera {}: {}x{} {} at {:.0f} fps", request_.device, camera_->width(), camera_->height(),
                  camera_->format() == PixelFormat::Yuyv ? "YUYV" : "MJPEG", camera_->fps());
   }
@@ -218,7 +218,7 @@ class V4l2CaptureNode : public Node {
     if (std::chrono::steady_clock::now() < lastAttempt_ + std::chrono::milliseconds(reconnectMs_)) return false;
     lastAttempt_ = std::chrono::steady_clock::now();
     try {
-      camera_ = std::make_unique<V4l2Camera>(request_);
+      camera_ = std::make_unique<V4l2Camera>(request_, captureNodeV4l2Api());
       spdlog::info("camera {} is back", request_.device);
       return true;
     } catch (const CameraError&) {

@@ -51,6 +51,20 @@ bool meansUnplugged(int error) { return error == ENODEV || error == ENXIO || err
 
 std::shared_ptr<V4l2Api> systemV4l2Api() { return std::make_shared<SystemV4l2Api>(); }
 
+namespace {
+std::shared_ptr<V4l2Api>& installedCaptureNodeApi() {
+  static std::shared_ptr<V4l2Api> api;
+  return api;
+}
+}  // namespace
+
+std::shared_ptr<V4l2Api> captureNodeV4l2Api() {
+  const auto& installed = installedCaptureNodeApi();
+  return installed ? installed : systemV4l2Api();
+}
+
+void setCaptureNodeV4l2Api(std::shared_ptr<V4l2Api> api) { installedCaptureNodeApi() = std::move(api); }
+
 V4l2Camera::V4l2Camera(CameraRequest request, std::shared_ptr<V4l2Api> api)
     : request_(std::move(request)), api_(std::move(api)) {
   fd_ = api_->open(request_.device.c_str(), O_RDWR | O_NONBLOCK);

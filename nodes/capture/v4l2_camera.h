@@ -33,6 +33,11 @@ class V4l2Api {
   virtual int pollReadable(int fd, int timeoutMs) = 0;
 };
 std::shared_ptr<V4l2Api> systemV4l2Api();
+// The V4l2Api that V4L2Capture graph nodes open cameras through: the kernel, unless a test
+// installed another (tests/reliability unplugs a fake camera under a running graph).
+// nullptr restores the kernel. Set it while no graph runs.
+std::shared_ptr<V4l2Api> captureNodeV4l2Api();
+void setCaptureNodeV4l2Api(std::shared_ptr<V4l2Api> api);
 
 // The device could not be opened or configured; the message names the device.
 class CameraError : public std::runtime_error {

@@ -3,7 +3,7 @@ dde_test(framework_tests
   SOURCES packet_test.cpp node_runner_test.cpp validation_test.cpp runtime_test.cpp test_nodes.cpp
   LINK dde_framework
   MODULES dde_core
-  LABELS framework
+  LABELS framework tsan
   TIMEOUT 120)
 
 # The `dde` command line as users see it: exit statuses, exact messages, Ctrl-C.
