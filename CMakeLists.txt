@@ -12,6 +12,7 @@ endif()
 
 option(DDE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DDE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(DDE_FUZZ "Build the libFuzzer programs of tests/fuzz (clang; see tools/fuzz.sh)" OFF)
 if(DDE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

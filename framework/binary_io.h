@@ -75,6 +75,11 @@ class BinaryReader {
     return std::string(chars.begin(), chars.end());
   }
   bool atEnd() const { return offset_ == bytes_.size(); }
+  // Fails (as a truncated read) unless COUNT values of SIZE bytes remain: call it before sizing
+  // an array from a count in the file, so a corrupt count is an error, not a huge allocation.
+  void expect(std::uint64_t count, std::size_t size, const char* what) const {
+    if (count > (bytes_.size() - offset_) / size) fail(std::string("truncated while reading ") + what);
+  }
   [[noreturn]] void fail(const std::string& message) const;
   const std::string& source() const { return source_; }
 

@@ -95,6 +95,14 @@ class GraphLoader {
 
   static bool isQuoted(const YAML::Node& scalar) { return scalar.Tag() == "!"; }
 
+  // A map key as text. YAML allows a list or a map as a key ("[a]: 1"); a graph never does.
+  std::optional<std::string> keyText(const std::string& fileName, const YAML::Node& key) {
+    if (key.IsScalar()) return key.Scalar();
+    if (key.IsNull()) return std::string("null");
+    error(at(fileName, key), "a key must be a plain name, not a list or a map");
+    return std::nullopt;
+  }
+
   // Loads one file's nodes into the graph under PREFIX. Returns false when it could not be read.
   bool loadFile(const std::filesystem::path& file, const std::string& prefix, int depth,
                 std::optional<SourceLocation> includedFrom, Interface& interface, bool topLevel) {
@@ -146,7 +154,9 @@ class GraphLoader {
     std::map<std::string, ScopeEntry> scope;
     const std::vector<std::string> topKeys{"nodes", "edges", "max_in_flight", "inputs", "outputs"};
     for (auto it = root.begin(); it != root.end(); ++it) {
-      const std::string key = it->first.as<std::string>();
+      const auto text = keyText(fileName, it->first);
+      if (!text) continue;
+      const std::string& key = *text;
       if (std::find(topKeys.begin(), topKeys.end(), key) == topKeys.end())
         error(at(fileName, it->first), "unknown key '" + key + "'" + text::didYouMean(key, topKeys) +
                                            "; a graph has " + text::join(topKeys, ", "));
@@ -183,7 +193,9 @@ class GraphLoader {
     }
     const std::vector<std::string> keys{"name", "type", "include", "params", "async", "concurrency", "queue"};
     for (auto it = entry.begin(); it != entry.end(); ++it) {
-      const std::string key = it->first.as<std::string>();
+      const auto text = keyText(fileName, it->first);
+      if (!text) continue;
+      const std::string& key = *text;
       if (std::find(keys.begin(), keys.end(), key) == keys.end())
         error(at(fileName, it->first), "unknown node key '" + key + "'" + text::didYouMean(key, keys));
     }
@@ -227,7 +239,9 @@ class GraphLoader {
           error(at(fileName, params), "'params' of include '" + name + "' must map 'inner_node.param' to values");
         } else {
           for (auto it = params.begin(); it != params.end(); ++it) {
-            const std::string key = it->first.as<std::string>();
+            const auto text = keyText(fileName, it->first);
+            if (!text) continue;
+            const std::string& key = *text;
             const auto dot = key.rfind('.');
             if (dot == std::string::npos) {
               error(at(fileName, it->first), "include parameter '" + key + "' must be written 'inner_node.param'");
@@ -289,9 +303,9 @@ class GraphLoader {
         error(at(fileName, params), "'params' of node '" + name + "' must be a map of name: value");
       } else {
         for (auto it = params.begin(); it != params.end(); ++it)
-          pendingParams_.push_back({fullName, it->first.as<std::string>(),
-                                    it->second.IsScalar() ? it->second.Scalar() : "", !it->second.IsScalar(),
-                                    at(fileName, it->second), at(fileName, it->first)});
+          if (const auto key = keyText(fileName, it->first))
+            pendingParams_.push_back({fullName, *key, it->second.IsScalar() ? it->second.Scalar() : "",
+                                      !it->second.IsScalar(), at(fileName, it->second), at(fileName, it->first)});
       }
     }
     failedNames_.erase(fullName);
@@ -425,7 +439,9 @@ class GraphLoader {
     };
     if (const YAML::Node inputs = root["inputs"]; inputs && inputs.IsMap()) {
       for (auto it = inputs.begin(); it != inputs.end(); ++it) {
-        auto& refs = interface.inputs[it->first.as<std::string>()];
+        const auto tag = keyText(fileName, it->first);
+        if (!tag) continue;
+        auto& refs = interface.inputs[*tag];
         const YAML::Node mapped = it->second;  // keep the node alive while iterating it
         std::vector<YAML::Node> values;
         if (mapped.IsSequence())
@@ -454,7 +470,8 @@ class GraphLoader {
     if (const YAML::Node outputs = root["outputs"]; outputs && outputs.IsMap()) {
       for (auto it = outputs.begin(); it != outputs.end(); ++it) {
         PortRef ref;
-        if (refOf(it->second, ref, true)) interface.outputs[it->first.as<std::string>()] = ref;
+        const auto tag = keyText(fileName, it->first);
+        if (tag && refOf(it->second, ref, true)) interface.outputs[*tag] = ref;
       }
     } else if (outputs) {
       error(at(fileName, outputs), "'outputs:' must map TAG to node.PORT");

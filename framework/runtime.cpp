@@ -38,7 +38,40 @@ struct Frame {
   std::vector<Packet> packets;
 };
 
-std::uint64_t seqOf(const Frame& frame) { return frame.seq; }
+// Debian's oneTBB (libtbb.so) is not built with ThreadSanitizer, so the synchronisation with
+// which its scheduler hands tasks between threads, and wakes the thread in wait_for_all(), is
+// invisible to TSan: every frame would look raced. Under TSan (tools/tsan.sh) each task body
+// therefore acquires a common sync object on entry and releases it on exit, as do the threads
+// starting and awaiting the graph. Bodies that overlap in time stay unordered, so races
+// between concurrently running nodes still report. Elsewhere this compiles to nothing.
+#if defined(__SANITIZE_THREAD__)
+#define DDE_TSAN 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define DDE_TSAN 1
+#endif
+#endif
+#ifdef DDE_TSAN
+extern "C" void __tsan_acquire(void* address);
+extern "C" void __tsan_release(void* address);
+char tbbHandover;
+void acquireTbbHandover() { __tsan_acquire(&tbbHandover); }
+void releaseTbbHandover() { __tsan_release(&tbbHandover); }
+#else
+void acquireTbbHandover() {}
+void releaseTbbHandover() {}
+#endif
+struct TaskBody {
+  TaskBody() { acquireTbbHandover(); }
+  ~TaskBody() { releaseTbbHandover(); }
+  TaskBody(const TaskBody&) = delete;
+  TaskBody& operator=(const TaskBody&) = delete;
+};
+
+std::uint64_t seqOf(const Frame& frame) {
+  const TaskBody body;
+  return frame.seq;
+}
 
 using Join = flow::join_node<std::tuple<Frame, Frame>, flow::key_matching<std::uint64_t>>;
 using Overwrite = flow::overwrite_node<Packet>;
@@ -94,8 +127,10 @@ class GraphRunner::Impl {
         for (auto& node : nodes_)
           if (node.spec->async) node.worker = std::thread([this, &node] { asyncWorker(node); });
         if (!source_) throw std::logic_error("graph has no source");
+        releaseTbbHandover();
         source_->activate();
         flowGraph_->wait_for_all();
+        acquireTbbHandover();
       });
       stopWorkers();
     }
@@ -247,6 +282,7 @@ class GraphRunner::Impl {
 
     auto& done = own<flow::function_node<Frame, flow::continue_msg>>(
         *flowGraph_, flow::unlimited, [this](const Frame& frame) {
+          const TaskBody body;
           if (frame.token && frame.token->remaining.fetch_sub(1) == 1) limiter_->decrementer().try_put(flow::continue_msg());
           return flow::continue_msg();
         });
@@ -257,6 +293,7 @@ class GraphRunner::Impl {
   void buildNode(RuntimeNode& node) {
     if (node.contract->isSource()) {
       source_ = &own<flow::input_node<Frame>>(*flowGraph_, [this, &node](tbb::flow_control& control) {
+        const TaskBody body;
         return runSource(node, control);
       });
       limiter_ = &own<flow::limiter_node<Frame>>(*flowGraph_, static_cast<std::size_t>(graph_.maxInFlight));
@@ -269,6 +306,7 @@ class GraphRunner::Impl {
     if (node.spec->async) {
       auto& async = own<AsyncNode>(*flowGraph_, flow::unlimited,
                                    [this, &node](const Frame& frame, AsyncNode::gateway_type&) {
+                                     const TaskBody body;
                                      enqueue(node, frame);
                                    });
       node.gateway = &async.gateway();
@@ -277,7 +315,10 @@ class GraphRunner::Impl {
       std::size_t concurrency = flow::serial;
       if (parallel) concurrency = node.spec->concurrency == 0 ? std::size_t(flow::unlimited) : std::size_t(node.spec->concurrency);
       auto& function = own<flow::function_node<Frame, Frame>>(
-          *flowGraph_, concurrency, [this, &node](const Frame& frame) { return runNode(node, frame); });
+          *flowGraph_, concurrency, [this, &node](const Frame& frame) {
+            const TaskBody body;
+            return runNode(node, frame);
+          });
       node.exit = &function;
       body = &function;
     }
@@ -286,6 +327,7 @@ class GraphRunner::Impl {
     // every serial node gets a sequencer in front and sees its timestamps in order.
     if (!parallel) {
       auto& sequencer = own<flow::sequencer_node<Frame>>(*flowGraph_, [](const Frame& frame) {
+        const TaskBody body;
         return static_cast<std::size_t>(frame.seq);
       });
       flow::make_edge(sequencer, *body);
@@ -303,6 +345,7 @@ class GraphRunner::Impl {
       auto& join = own<Join>(*flowGraph_, seqOf, seqOf);
       auto& merge = own<flow::function_node<std::tuple<Frame, Frame>, Frame>>(
           *flowGraph_, flow::unlimited, [](const std::tuple<Frame, Frame>& pair) {
+            const TaskBody body;
             Frame merged = std::get<0>(pair);
             const auto& more = std::get<1>(pair).packets;
             merged.packets.insert(merged.packets.end(), more.begin(), more.end());

@@ -36,9 +36,10 @@ cv::Mat yuyvToBgr(const std::uint8_t* data, std::size_t bytes, int width, int he
 }
 
 cv::Mat mjpegToBgr(const std::uint8_t* data, std::size_t bytes, int width, int height) {
-  // A JPEG stream starts with SOI (FF D8); checking it first keeps the decoder from
-  // guessing at other formats for garbage input.
-  if (data == nullptr || bytes < 4 || data[0] != 0xff || data[1] != 0xd8)
+  // A JPEG stream starts with SOI (FF D8) and a marker (FF): checking all three first means
+  // only OpenCV's JPEG decoder can claim the buffer (garbage with another format's signature
+  // reached the DICOM reader, which aborts the process on a bad file).
+  if (data == nullptr || bytes < 4 || data[0] != 0xff || data[1] != 0xd8 || data[2] != 0xff)
     throw PixelFormatError("MJPEG buffer of " + std::to_string(bytes) +
                            " bytes does not start with a JPEG marker");
   // A frame cut short on the wire has no EOI marker (FF D9); libjpeg would "decode" it into a

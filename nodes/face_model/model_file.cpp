@@ -63,8 +63,14 @@ class Reader {
   }
   void bytes(void* out, std::size_t size) {
     if (size > end_ - position_) fail("is truncated");
+    if (size == 0) return;  // out may be an empty matrix's null data()
     std::memcpy(out, data_.data() + position_, size);
     position_ += size;
+  }
+  // Before sizing an array from counts in the file: the bytes must be there, so a corrupt
+  // count is "truncated", not a huge allocation.
+  void expect(std::size_t count, std::size_t elementSize) {
+    if (count > (end_ - position_) / elementSize) fail("is truncated");
   }
   std::uint32_t count(std::uint32_t limit, const char* what) {
     const auto n = get<std::uint32_t>();
@@ -172,12 +178,16 @@ class FaceModelIo {
       r.bytes(name.data(), name.size());
       model.expressionNames_.push_back(std::move(name));
     }
+    r.expect(3ull * vertexCount, sizeof(float));
     model.neutral_.resize(3, vertexCount);
     r.bytes(model.neutral_.data(), sizeof(float) * model.neutral_.size());
+    r.expect(3ull * triangleCount, sizeof(int));
     model.triangles_.resize(3, triangleCount);
     r.bytes(model.triangles_.data(), sizeof(int) * model.triangles_.size());
+    r.expect(3ull * vertexCount * identityCount, sizeof(float));
     model.identityBasis_.resize(3 * vertexCount, identityCount);
     r.bytes(model.identityBasis_.data(), sizeof(float) * model.identityBasis_.size());
+    r.expect(3ull * vertexCount * expressionCount, sizeof(float));
     model.expressionBasis_.resize(3 * vertexCount, expressionCount);
     r.bytes(model.expressionBasis_.data(), sizeof(float) * model.expressionBasis_.size());
     r.bytes(model.landmarkVertices_.data(), sizeof(int) * model.landmarkVertices_.size());
@@ -188,6 +198,7 @@ class FaceModelIo {
       r.bytes(line.vertices.data(), sizeof(int) * line.vertices.size());
     }
     r.bytes(model.contourFractions_.data(), sizeof(double) * model.contourFractions_.size());
+    r.expect(vertexCount, sizeof(int));
     model.mirrorVertex_.resize(vertexCount);
     r.bytes(model.mirrorVertex_.data(), sizeof(int) * model.mirrorVertex_.size());
     model.landmarkVarianceExplained_.resize(r.count(1000, "variance table size"));

@@ -74,6 +74,7 @@ Eigen::MatrixXf readMatrix(BinaryReader& in, const char* what, int expectedRows)
   const auto rows = in.get<std::uint32_t>(what), cols = in.get<std::uint32_t>(what);
   if (static_cast<int>(rows) != expectedRows || cols > rows)
     in.fail(std::string("bad shape of ") + what);
+  in.expect(std::uint64_t{rows} * cols, sizeof(float), what);
   Eigen::MatrixXf m(rows, cols);
   for (Eigen::Index c = 0; c < m.cols(); ++c)
     for (Eigen::Index r = 0; r < m.rows(); ++r) m(r, c) = in.get<float>(what);
@@ -142,6 +143,8 @@ BoostedRegressor BoostedRegressor::load(BinaryReader& in) {
           in.fail("pixel test refers to a missing feature point");
       }
     }
+    const std::size_t codeSize = regressor.coding == OutputCoding::Float32 ? 4 : regressor.coding == OutputCoding::Int16 ? 2 : 1;
+    in.expect(std::uint64_t{fernCount} * stage.bins() * static_cast<std::uint64_t>(stage.basis.cols()), codeSize, "fern output");
     stage.outputs.resize(static_cast<Eigen::Index>(fernCount) * stage.bins(), stage.basis.cols());
     switch (regressor.coding) {
       case OutputCoding::Float32:
