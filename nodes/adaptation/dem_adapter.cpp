@@ -1,11 +1,15 @@
 #include "nodes/adaptation/dem_adapter.h"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace dde::adaptation {
 namespace {
+
+constexpr int kPose = 6;  // ω, t
 
 double faceSize(const dataset::Landmarks& points) {
   const Eigen::Vector2d extent = points.colwise().maxCoeff() - points.colwise().minCoeff();
@@ -18,19 +22,62 @@ Eigen::VectorXd flatten(const dataset::Landmarks& points) {
   return flat;
 }
 
+Eigen::Map<const Eigen::VectorXd> flatten(const Eigen::Matrix2Xd& image) {
+  return Eigen::Map<const Eigen::VectorXd>(image.data(), image.size());
+}
+
+// The vertex choice the solve works with: each labelled contour point bound to the nearest
+// point of the projected silhouette, as fitting::Fitter does with slidingContour (the model's
+// own arc-length sampling of the silhouette jumps by many pixels for a tiny turn, which no
+// descent method can follow; measured here: re-selecting it between rounds raised the energy
+// and stalled f 7% short). Same method as fitting.cpp's FitRun::fittingBindings.
+face::LandmarkBindings slidingBindings(const face::LandmarkEvaluator& evaluator, const fitting::ShapeFit& shape,
+                                       const face::Camera& camera, const dataset::Landmarks& points) {
+  face::LandmarkBindings bindings = evaluator.bindings(shape.expression, shape.pose, camera);
+  std::vector<int> chain;  // the silhouette as the chain of the vertices the samples lie between
+  for (int k = 0; k < face::kContourLandmarkCount; ++k)
+    for (int vertex : bindings[k].vertex)
+      if (chain.empty() || chain.back() != vertex) chain.push_back(vertex);
+  if (chain.size() < 2 || chain.size() > static_cast<std::size_t>(face::kLandmarkCount)) return bindings;
+  face::LandmarkBindings probe = bindings;
+  for (std::size_t c = 0; c < chain.size(); ++c) probe[c] = {{chain[c], chain[c]}, 0.0};
+  const Eigen::Matrix2Xd projected = evaluator.evaluate(shape.expression, shape.pose, camera, &probe).image;
+  for (int k = 0; k < face::kContourLandmarkCount; ++k) {
+    const Eigen::Vector2d target = points.row(k).transpose();
+    double bestDistance = std::numeric_limits<double>::infinity();
+    for (std::size_t c = 0; c + 1 < chain.size(); ++c) {
+      const Eigen::Vector2d a = projected.col(c), b = projected.col(c + 1);
+      const double length2 = (b - a).squaredNorm();
+      const double t = length2 > 0 ? std::clamp((target - a).dot(b - a) / length2, 0.0, 1.0) : 0.0;
+      const double distance = (a + t * (b - a) - target).squaredNorm();
+      if (distance < bestDistance) {
+        bestDistance = distance;
+        bindings[k] = {{chain[c], chain[c + 1]}, t};
+      }
+    }
+  }
+  return bindings;
+}
+
 }  // namespace
 
 DemAdapter::DemAdapter(const face::FaceModel& model, Calibration initial, AdapterOptions options)
-    : model_(model), options_(options), fitter_(model), calibration_(std::move(initial)) {
+    : model_(model), options_(options), calibration_(std::move(initial)) {
   if (calibration_.identity.size() == 0) calibration_.identity = Eigen::VectorXd::Zero(model.identityCount());
   if (calibration_.identity.size() != model.identityCount())
     throw std::invalid_argument("the initial identity has " + std::to_string(calibration_.identity.size()) +
                                 " coefficients, the face model " + std::to_string(model.identityCount()));
   if (!(calibration_.focal > 0)) throw std::invalid_argument("the initial focal length must be positive");
+  if (options_.rounds < 1 || options_.iterations < 1)
+    throw std::invalid_argument("adaptation needs at least one round and one iteration per step");
 }
 
 void DemAdapter::addKeyframe(const fitting::Observation& image, const fitting::ShapeFit& tracked) {
-  keyframes_.push_back({image, tracked});
+  if (tracked.expression.size() != model_.expressionCount())
+    throw std::invalid_argument("the tracked shape has " + std::to_string(tracked.expression.size()) +
+                                " expression weights, the face model " + std::to_string(model_.expressionCount()));
+  const double sigma = options_.noisePixels > 0 ? options_.noisePixels : options_.noiseFraction * faceSize(image.points);
+  keyframes_.push_back({image, tracked, flatten(image.points), sigma * sigma});
   adapt();
 }
 
@@ -55,80 +102,160 @@ void DemAdapter::reset() {
 }
 
 void DemAdapter::adapt() {
-  solveIdentity();
-  solveFocal();
-  refitKeyframes();
+  for (int round = 0; round < options_.rounds; ++round) {
+    rebindContours();
+    solveJointly();
+  }
+  // The keyframes' results in the DDE model's own terms, as fitting::Fitter gives them: the
+  // model's vertex choice for the fitted pose and D = labelled − projected with it.
+  const face::LandmarkEvaluator evaluator(model_, calibration_.identity);
+  for (Keyframe& keyframe : keyframes_) {
+    fitting::ShapeFit& shape = keyframe.shape;
+    const face::Camera camera{calibration_.focal, keyframe.image.principalPoint};
+    const face::Landmarks projected = evaluator.evaluate(shape.expression, shape.pose, camera);
+    shape.bindings = projected.bindings;
+    double total = 0;
+    for (int k = 0; k < face::kLandmarkCount; ++k) {
+      shape.displacement.row(k) = keyframe.image.points.row(k) - projected.image.col(k).transpose();
+      total += shape.displacement.row(k).norm();
+    }
+    shape.meanResidual = total / face::kLandmarkCount;
+  }
   ++calibration_.steps;
 }
 
-void DemAdapter::solveIdentity() {
-  const int n = model_.identityCount();
-  double noise = 0;
-  for (const Keyframe& keyframe : keyframes_) noise += options_.noiseFraction * faceSize(keyframe.image.points);
-  noise /= static_cast<double>(keyframes_.size());
-  Eigen::VectorXd& u = calibration_.identity;
-  face::LandmarkEvaluator evaluator(model_, u);
-  for (int iteration = 0; iteration < options_.identityIterations; ++iteration) {
-    // Normal equations of the linearised residuals plus the prior σ²|u|².
-    Eigen::MatrixXd normal = noise * noise * Eigen::MatrixXd::Identity(n, n);
-    Eigen::VectorXd rightSide = -noise * noise * u;
-    for (const Keyframe& keyframe : keyframes_) {
-      const face::Camera camera{calibration_.focal, keyframe.image.principalPoint};
-      const fitting::ShapeFit& shape = keyframe.shape;
-      const face::Landmarks projected = evaluator.evaluate(shape.expression, shape.pose, camera, &shape.bindings);
-      const Eigen::VectorXd residual =
-          flatten(keyframe.image.points) - Eigen::Map<const Eigen::VectorXd>(projected.image.data(), projected.image.size());
-      const face::LandmarkJacobians j = evaluator.jacobians(shape.expression, shape.pose, camera, shape.bindings, true);
-      normal.noalias() += j.identity.transpose() * j.identity;
-      rightSide.noalias() += j.identity.transpose() * residual;
-    }
-    u += normal.ldlt().solve(rightSide);
-    evaluator.setIdentity(u);
-  }
-}
-
-double DemAdapter::focalEnergy(double scale) const {
-  const face::LandmarkEvaluator& evaluator = *evaluator_;
-  double energy = 0;
-  for (const Keyframe& keyframe : keyframes_) {
-    const face::Camera camera{scale * calibration_.focal, keyframe.image.principalPoint};
-    face::RigidPose pose = keyframe.shape.pose;
-    pose.translation.z() *= scale;
-    const face::Landmarks projected = evaluator.evaluate(keyframe.shape.expression, pose, camera, &keyframe.shape.bindings);
-    for (int k = 0; k < face::kLandmarkCount; ++k)
-      energy += (keyframe.image.points.row(k).transpose() - projected.image.col(k)).squaredNorm();
-  }
-  return energy;
-}
-
-void DemAdapter::solveFocal() {
-  // Eq. 11 with the keyframes' poses fixed is solved by the focal length they were fitted
-  // with: the fit already matched the face's image size f·X/Z, so f would never move. What
-  // tells f apart is perspective: scaling f and the face's distance together (f → αf,
-  // t_z → α·t_z) keeps the face's size and position but changes its foreshortening. So the
-  // step minimises Eq. 10 over α (golden section on [1/2, 2]), then re-fitting follows.
-  evaluator_ = std::make_unique<face::LandmarkEvaluator>(model_, calibration_.identity);
-  const double golden = (std::sqrt(5.0) - 1) / 2;
-  double low = std::log(0.5), high = std::log(2.0);
-  double a = high - golden * (high - low), b = low + golden * (high - low);
-  double energyA = focalEnergy(std::exp(a)), energyB = focalEnergy(std::exp(b));
-  while (high - low > 1e-3) {  // α to 0.1%
-    if (energyA < energyB) {
-      high = b, b = a, energyB = energyA;
-      a = high - golden * (high - low), energyA = focalEnergy(std::exp(a));
-    } else {
-      low = a, a = b, energyA = energyB;
-      b = low + golden * (high - low), energyB = focalEnergy(std::exp(b));
-    }
-  }
-  const double scale = std::exp(0.5 * (low + high));
-  calibration_.focal *= scale;
-  for (Keyframe& keyframe : keyframes_) keyframe.shape.pose.translation.z() *= scale;
-}
-
-void DemAdapter::refitKeyframes() {
+void DemAdapter::rebindContours() {
+  const face::LandmarkEvaluator evaluator(model_, calibration_.identity);
   for (Keyframe& keyframe : keyframes_)
-    keyframe.shape = fitter_.fitShape(keyframe.image, calibration_.identity, calibration_.focal, &keyframe.shape);
+    keyframe.shape.bindings = slidingBindings(evaluator, keyframe.shape, {calibration_.focal, keyframe.image.principalPoint},
+                                              keyframe.image.points);
+}
+
+double DemAdapter::keyframeEnergy(const face::LandmarkEvaluator& evaluator, const Keyframe& keyframe,
+                                  const fitting::ShapeFit& shape, double focal) const {
+  const face::Camera camera{focal, keyframe.image.principalPoint};
+  const face::Landmarks projected = evaluator.evaluate(shape.expression, shape.pose, camera, &shape.bindings);
+  const double data = (keyframe.target - flatten(projected.image)).squaredNorm();
+  return data + keyframe.sigma2 * (shape.expression.squaredNorm() + options_.expressionSparsity * shape.expression.sum());
+}
+
+// Levenberg-Marquardt on all unknowns at once — the shared (u, log f) and every keyframe's
+// (ω, t, e) — minimising
+//   Σ_l [ |s_l − Π_f(R_l·B(u)e_l + t_l)|² + σ_l²(|e_l|² + w_s·Σe_l) ] + σ̄²|u|²
+// with the contour vertices frozen. The keyframes' blocks meet only through the shared
+// unknowns, so each step eliminates them (Schur complement) and costs linearly in the
+// keyframes. e ∈ [0,1]: a weight at a bound that the gradient pushes outwards is held there
+// for the step (an active-set form of the fitter's box QP); the others are clamped.
+void DemAdapter::solveJointly() {
+  const int identities = model_.identityCount();
+  const int shared = identities + 1;  // u, log f
+  const int expressions = model_.expressionCount();
+  const int count = static_cast<int>(keyframes_.size());
+  double priorWeight = 0;  // σ̄², as fitting::Fitter's identity prior
+  for (const Keyframe& keyframe : keyframes_) priorWeight += keyframe.sigma2 / count;
+
+  face::LandmarkEvaluator evaluator(model_, calibration_.identity);
+  std::vector<fitting::ShapeFit> shapes;
+  for (const Keyframe& keyframe : keyframes_) shapes.push_back(keyframe.shape);
+  double focal = calibration_.focal;
+  auto totalEnergy = [&](const face::LandmarkEvaluator& at, const std::vector<fitting::ShapeFit>& trial, double f) {
+    double energy = priorWeight * at.identity().squaredNorm();
+    for (int l = 0; l < count; ++l) energy += keyframeEnergy(at, keyframes_[l], trial[l], f);
+    return energy;
+  };
+  double energy = totalEnergy(evaluator, shapes, focal);
+
+  struct Block {
+    Eigen::MatrixXd H, C;   // (ω, t, e) x (ω, t, e) and x (u, log f)
+    Eigen::VectorXd g;
+    std::vector<int> held;  // expression weights held at a bound
+  };
+  std::vector<Block> blocks(count);
+  double damping = 1e-3;
+  for (int iteration = 0; iteration < options_.iterations; ++iteration) {
+    Eigen::MatrixXd sharedH = Eigen::MatrixXd::Zero(shared, shared);
+    Eigen::VectorXd sharedG = Eigen::VectorXd::Zero(shared);
+    sharedH.topLeftCorner(identities, identities).diagonal().array() += priorWeight;
+    sharedG.head(identities) -= priorWeight * evaluator.identity();
+    for (int l = 0; l < count; ++l) {
+      const Keyframe& keyframe = keyframes_[l];
+      const fitting::ShapeFit& shape = shapes[l];
+      const face::Camera camera{focal, keyframe.image.principalPoint};
+      const face::Landmarks projected = evaluator.evaluate(shape.expression, shape.pose, camera, &shape.bindings);
+      const Eigen::VectorXd residual = keyframe.target - flatten(projected.image);
+      const face::LandmarkJacobians j = evaluator.jacobians(shape.expression, shape.pose, camera, shape.bindings, true);
+      Eigen::MatrixXd local(2 * face::kLandmarkCount, kPose + expressions), global(2 * face::kLandmarkCount, shared);
+      local << j.rotation, j.translation, j.expression;
+      global << j.identity, focal * j.focal;  // d/d log f
+      Block& b = blocks[l];
+      b.H.noalias() = local.transpose() * local;
+      b.C.noalias() = local.transpose() * global;
+      b.g.noalias() = local.transpose() * residual;
+      b.H.diagonal().tail(expressions).array() += keyframe.sigma2;
+      b.g.tail(expressions) -= keyframe.sigma2 * (shape.expression.array() + 0.5 * options_.expressionSparsity).matrix();
+      b.held.clear();
+      for (int i = 0; i < expressions; ++i) {
+        const double value = shape.expression[i], push = b.g[kPose + i];
+        if ((value <= 0 && push < 0) || (value >= 1 && push > 0)) b.held.push_back(kPose + i);
+      }
+      sharedH.noalias() += global.transpose() * global;
+      sharedG.noalias() += global.transpose() * residual;
+    }
+
+    bool accepted = false, converged = false;
+    for (int attempt = 0; attempt < 8 && !accepted; ++attempt) {
+      Eigen::MatrixXd reduced = sharedH;
+      reduced.diagonal() += damping * sharedH.diagonal().cwiseMax(1e-9);
+      Eigen::VectorXd reducedG = sharedG;
+      std::vector<Eigen::LDLT<Eigen::MatrixXd>> factors(count);
+      std::vector<Eigen::MatrixXd> C(count);
+      std::vector<Eigen::VectorXd> g(count);
+      for (int l = 0; l < count; ++l) {
+        Eigen::MatrixXd H = blocks[l].H;
+        H.diagonal() += damping * blocks[l].H.diagonal().cwiseMax(1e-9);
+        C[l] = blocks[l].C;
+        g[l] = blocks[l].g;
+        for (int i : blocks[l].held) {  // decoupled, step 0
+          H.row(i).setZero(), H.col(i).setZero(), H(i, i) = 1;
+          C[l].row(i).setZero(), g[l](i) = 0;
+        }
+        factors[l].compute(H);
+        reduced.noalias() -= C[l].transpose() * factors[l].solve(C[l]);
+        reducedG.noalias() -= C[l].transpose() * factors[l].solve(g[l]);
+      }
+      const Eigen::VectorXd sharedStep = reduced.ldlt().solve(reducedG);
+      std::vector<fitting::ShapeFit> trial = shapes;
+      bool valid = sharedStep.allFinite();
+      for (int l = 0; l < count && valid; ++l) {
+        const Eigen::VectorXd step = factors[l].solve(g[l] - C[l] * sharedStep);
+        fitting::ShapeFit& shape = trial[l];
+        shape.pose.rotation = face::applyRotationUpdate(shape.pose.rotation, step.head<3>());
+        shape.pose.translation += step.segment<3>(3);
+        shape.expression = (shape.expression + step.tail(expressions)).cwiseMax(0.0).cwiseMin(1.0);
+        valid = step.allFinite() && shape.pose.translation.z() > 1.0;  // in front of the camera
+      }
+      if (valid) {
+        const face::LandmarkEvaluator trialEvaluator(model_, evaluator.identity() + sharedStep.head(identities));
+        const double trialFocal = focal * std::exp(sharedStep[identities]);
+        const double trialEnergy = totalEnergy(trialEvaluator, trial, trialFocal);
+        if (trialEnergy < energy) {
+          converged = energy - trialEnergy < options_.relativeTolerance * energy;
+          accepted = true;
+          shapes = std::move(trial);
+          focal = trialFocal;
+          energy = trialEnergy;
+          evaluator.setIdentity(trialEvaluator.identity());
+          damping = std::max(1e-7, damping / 3);
+          break;
+        }
+      }
+      damping *= 6;
+    }
+    if (!accepted || converged) break;
+  }
+  calibration_.identity = evaluator.identity();
+  calibration_.focal = focal;
+  for (int l = 0; l < count; ++l) keyframes_[l].shape = std::move(shapes[l]);
 }
 
 }  // namespace dde::adaptation

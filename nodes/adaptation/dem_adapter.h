@@ -1,22 +1,28 @@
 // DEM adaptation (paper §5.2): from the representative frames of one user, update the
-// frame-invariant unknowns — the identity u, then the camera's focal length f — and re-fit
-// every keyframe's shape vector under them.
+// frame-invariant unknowns — the identity u and the camera's focal length f — and re-fit
+// every keyframe's shape vector (e, R, t) under them.
 //
-//   1. u: fix f and each keyframe's (e, R, t) and minimise Σ_l Σ_k |s_k^l − Π(R_l·B(u)e_l + t_l)|²
-//      + σ²|u|² (Gauss-Newton; σ the landmark noise, so σ²|u|² is the N(0, I) prior of ICT's
-//      pre-scaled identity modes, as in fitting).
-//   2. f: with u and the shape vectors fixed, minimise Eq. 10 over f. Taken literally (poses
-//      fixed), Eq. 11's closed form returns the f the poses were fitted with; so f moves
-//      together with the faces' distances (f → αf, t_z → α·t_z: same image size, different
-//      foreshortening), a 1D search (see solveFocal).
-//   3. re-fit (e, R, t) of every keyframe for the new (u, f) (fitting::Fitter::fitShape).
+// The paper solves u (fixed f and shapes), then f (Eq. 11, closed form), then re-fits the
+// shapes, once per step. Taken literally that cannot converge: with the poses fixed, Eq. 11
+// returns the f they were fitted with, and u alone absorbs the focal error (measured on
+// tests/adaptation's sequence, starting 30% off: f stopped 22% off, the identity error grew
+// 3x). f is told apart only by perspective, and the identity's depth, the faces' distances and
+// f trade against each other along a long, flat valley that alternating blocks crawl along.
+// So each step solves them together: Levenberg-Marquardt on
+//
+//   E = Σ_l [ |s_l − Π_f(R_l·B(u)e_l + t_l)|² + σ_l²(|e_l|² + w_s·Σe_l) ] + σ̄²|u|²,  e ∈ [0,1]
+//
+// over (u, log f) and every keyframe's (ω, t, e) at once — the same energy as
+// fitting::Fitter's, solved jointly with a Schur complement over the keyframes' blocks (cost
+// linear in the keyframes) — in `rounds` rounds that each first re-bind the contour landmarks
+// to the nearest silhouette point (fitting's sliding contour). That joint solve is the
+// re-fit of the keyframes' shapes too. σ is the landmark noise, so σ²|u|² is the N(0, I) prior
+// of ICT's pre-scaled identity modes (as fitting): set it to the tracker's noise.
 //
 // One adaptation step runs each time the selector (keyframe_selector.h, run by the tracker)
-// accepts a frame; the paper solves u and f once per step, not alternating to convergence
-// (its time budget). Not thread-safe: the asynchronous DemAdaptation node owns one per user.
+// accepts a frame. Not thread-safe: the asynchronous DemAdaptation node owns one per user.
 #pragma once
 
-#include <memory>
 #include <vector>
 
 #include "nodes/adaptation/keyframe_selector.h"
@@ -31,9 +37,19 @@ struct Calibration {
 };
 
 struct AdapterOptions {
-  double noiseFraction = 0.01;  // σ as a fraction of the face size, as fitting::FitOptions
-  int identityIterations = 3;   // Gauss-Newton steps for u per adaptation step (measured:
-                                // the third changes the landmark error by < 1%)
+  // Landmark noise σ, as fitting::FitOptions: it weighs the identity's N(0, I) prior (σ²|u|²)
+  // and the expression priors against the landmark error.
+  double noiseFraction = 0.01;  // of the face size
+  double noisePixels = 0;       // when > 0, σ in pixels instead (e.g. synthetic noise)
+  // w_s of the expressions' sparsity prior σ²·w_s·Σe (fitting::FitOptions uses 100). Measured
+  // on tests/adaptation's sequence: at 100 the prior's pull on e biases f 5% low (663 px of
+  // 700), at 10 f ends within 1%; at 0 it is as good but the noisy e of 53 weights makes
+  // every frame a new representative one.
+  double expressionSparsity = 10.0;
+  int rounds = 2;                   // contour re-selection + joint solve per step (measured:
+                                    // 1 leaves f 1-2% less converged, 3 costs 40% more)
+  int iterations = 30;              // Levenberg-Marquardt steps per round at most
+  double relativeTolerance = 1e-5;  // a round ends when a step lowers the energy by less
 };
 
 class DemAdapter {
@@ -63,20 +79,20 @@ class DemAdapter {
  private:
   struct Keyframe {
     fitting::Observation image;
-    fitting::ShapeFit shape;
+    fitting::ShapeFit shape;  // (e, R, t, D) as last solved, as fitting::Fitter gives them
+    Eigen::VectorXd target;   // the landmarks as the Jacobians' 136-vector
+    double sigma2 = 0;        // σ² of its landmarks
   };
   void adapt();
-  void solveIdentity();
-  void solveFocal();
-  double focalEnergy(double scale) const;
-  void refitKeyframes();
+  void rebindContours();
+  void solveJointly();
+  double keyframeEnergy(const face::LandmarkEvaluator& evaluator, const Keyframe& keyframe,
+                        const fitting::ShapeFit& shape, double focal) const;
 
   const face::FaceModel& model_;
   AdapterOptions options_;
-  fitting::Fitter fitter_;
   Calibration calibration_;
   std::vector<Keyframe> keyframes_;
-  std::unique_ptr<face::LandmarkEvaluator> evaluator_;  // for the current identity
 };
 
 }  // namespace dde::adaptation

@@ -1,12 +1,24 @@
 // DEM adaptation on synthetic sequences: landmarks made by the face model from a known
-// identity and focal length over a sequence of poses and expressions, with noise.
-// Not yet here: the convergence test of issue 6 (focal within 5%, identity error halved in
-// 400 frames). Measured on this sequence (2026-12-12): starting 30% off, f reaches only
-// 857 px of 700 and the identity error grows 0.36 → 1.0 cm: per-frame expression fits are
-// noisy enough that every frame qualifies as a keyframe and u absorbs the focal error.
+// identity and focal length over a sequence of poses and expressions, with 0.5 px noise;
+// "tracking" is a fit of each frame's shape vector under the adapter's current calibration,
+// the selector picks the representative frames and each one runs an adaptation step.
+//
+// Measured (2026-12-12, RelWithDebInfo, 2 shared cores; ConvergesOnASyntheticSequence prints
+// it): from f = 910 px (30% off, truth 700) and the mean identity (landmark error 0.37 cm),
+//   frames        100     200     400
+//   f (px)        696.5   704.3   703.4   (0.5% off at 400)
+//   identity, cm  0.038   0.028   0.027   (14x smaller)
+//   keyframes     19      37      41
+// mean 182 ms per adaptation step (41 keyframes at the end). Before the joint solve (u, then f
+// by a 1D search, then a re-fit, once per step) f reached only 857 px and the identity error
+// grew to 1.0 cm: u absorbed the focal error.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <iostream>
+#include <map>
 #include <random>
 
 #include "nodes/adaptation/dem_adapter.h"
@@ -17,6 +29,8 @@ namespace {
 
 using face::testing::testModel;
 
+constexpr double kLabelNoise = 0.5;  // pixels
+
 struct Sequence {
   Eigen::VectorXd identity;
   double focal = 700;
@@ -24,7 +38,8 @@ struct Sequence {
   std::vector<fitting::Observation> frames;
 };
 
-// A user talking and turning the head in front of a webcam at 45-60 cm, 0.5 px label noise.
+// A user talking and turning the head in front of a webcam at 45-60 cm (yaw ±34°, one
+// swing each way in 400 frames), 0.5 px label noise.
 Sequence makeSequence(int frameCount) {
   const face::FaceModel& model = testModel();
   Sequence sequence;
@@ -49,25 +64,82 @@ Sequence makeSequence(int frameCount) {
     fitting::Observation frame;
     frame.principalPoint = sequence.principalPoint;
     for (int k = 0; k < face::kLandmarkCount; ++k)
-      frame.points.row(k) << landmarks.image(0, k) + 0.5 * normal(random), landmarks.image(1, k) + 0.5 * normal(random);
+      frame.points.row(k) << landmarks.image(0, k) + kLabelNoise * normal(random),
+          landmarks.image(1, k) + kLabelNoise * normal(random);
     sequence.frames.push_back(frame);
   }
   return sequence;
 }
 
-TEST(DemAdapter, ResetForgetsTheUserButKeepsTheCamera) {
-  const face::FaceModel& model = testModel();
-  const Sequence sequence = makeSequence(30);
-  const fitting::Fitter tracker(model);
-  DemAdapter adapter(model, {Eigen::VectorXd::Zero(model.identityCount()), 800});
+// The identity's landmark error: RMS over the 68 landmarks of B(u)·0 − B(u_true)·0, the
+// neutral faces in model space (centimetres), with the frontal pose's contour vertices.
+double identityError(const face::FaceModel& model, const Eigen::VectorXd& estimate, const Eigen::VectorXd& truth) {
+  const face::LandmarkEvaluator estimated(model, estimate), real(model, truth);
+  const Eigen::VectorXd neutral = Eigen::VectorXd::Zero(face::kExpressionCount);
+  const face::LandmarkBindings bindings = real.bindings(neutral, face::RigidPose{}, face::Camera{700, {320, 240}});
+  return std::sqrt(
+      (estimated.modelPoints(neutral, bindings) - real.modelPoints(neutral, bindings)).colwise().squaredNorm().mean());
+}
+
+// Tracking, selection and adaptation as the tracker runs them; `observe` sees the adapter
+// after every frame. Returns the seconds each adaptation step took.
+template <typename Observe>
+std::vector<double> adaptAlong(const Sequence& sequence, DemAdapter& adapter, const fitting::Fitter& tracker,
+                               Observe observe) {
   KeyframeSelector selector;
-  for (const auto& frame : sequence.frames) {
+  std::vector<double> stepSeconds;
+  for (int t = 0; t < static_cast<int>(sequence.frames.size()); ++t) {
+    const fitting::Observation& frame = sequence.frames[t];
     const fitting::ShapeFit shape = tracker.fitShape(frame, adapter.calibration().identity, adapter.calibration().focal);
     if (selector.consider(KeyframeSelector::expressionRotationVector(shape.pose.rotation, shape.expression))) {
+      const auto begin = std::chrono::steady_clock::now();
       adapter.addKeyframe(frame, shape);
+      stepSeconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count());
       selector.replace(adapter.keyframeVectors());
+      EXPECT_EQ(selector.size(), adapter.keyframeCount());
     }
+    observe(t + 1);
   }
+  return stepSeconds;
+}
+
+TEST(DemAdapter, ConvergesOnASyntheticSequence) {
+  const face::FaceModel& model = testModel();
+  const Sequence sequence = makeSequence(400);
+  // Tracker and adapter both assume the sequence's label noise.
+  fitting::FitOptions tracking;
+  tracking.noisePixels = kLabelNoise;
+  const fitting::Fitter tracker(model, tracking);
+  DemAdapter adapter(model, {Eigen::VectorXd::Zero(model.identityCount()), 910}, {.noisePixels = kLabelNoise});
+  const double startError = identityError(model, adapter.calibration().identity, sequence.identity);
+  std::cout << "start: f " << adapter.calibration().focal << " px, identity error " << startError << " cm\n";
+  std::map<int, double> errorAt;
+  std::vector<double> stepSeconds = adaptAlong(sequence, adapter, tracker, [&](int frames) {
+    if (frames % 100 == 0) {
+      errorAt[frames] = identityError(model, adapter.calibration().identity, sequence.identity);
+      std::cout << frames << " frames: f " << adapter.calibration().focal << " px, identity error " << errorAt[frames]
+                << " cm, " << adapter.keyframeCount() << " keyframes\n";
+    }
+  });
+  std::sort(stepSeconds.begin(), stepSeconds.end());
+  double total = 0;
+  for (double seconds : stepSeconds) total += seconds;
+  std::cout << "adaptation step: mean " << 1000 * total / stepSeconds.size() << " ms, median "
+            << 1000 * stepSeconds[stepSeconds.size() / 2] << " ms, longest " << 1000 * stepSeconds.back() << " ms\n";
+  EXPECT_LT(std::abs(adapter.calibration().focal - sequence.focal) / sequence.focal, 0.05);
+  EXPECT_LE(errorAt[400], 0.5 * startError);
+  EXPECT_LT(errorAt[400], errorAt[100]) << "more representative frames, a better identity";
+  EXPECT_EQ(adapter.calibration().steps, adapter.keyframeCount()) << "one step per representative frame";
+  // The selection settles by itself, below its cap of 60 (the paper: fewer than 50).
+  EXPECT_LE(adapter.keyframeCount(), 50);
+}
+
+TEST(DemAdapter, ResetForgetsTheUserButKeepsTheCamera) {
+  const face::FaceModel& model = testModel();
+  Sequence sequence = makeSequence(30);
+  const fitting::Fitter tracker(model);
+  DemAdapter adapter(model, {Eigen::VectorXd::Zero(model.identityCount()), 800});
+  adaptAlong(sequence, adapter, tracker, [](int) {});
   ASSERT_GT(adapter.keyframeCount(), 0);
   const double focal = adapter.calibration().focal;
   adapter.reset();
@@ -75,6 +147,7 @@ TEST(DemAdapter, ResetForgetsTheUserButKeepsTheCamera) {
   EXPECT_EQ(adapter.calibration().identity.norm(), 0);
   EXPECT_EQ(adapter.calibration().focal, focal);
   EXPECT_THROW(DemAdapter(model, {Eigen::VectorXd::Zero(3), 800}), std::invalid_argument);
+  EXPECT_THROW(adapter.setFocal(0), std::invalid_argument);
 }
 
 }  // namespace
