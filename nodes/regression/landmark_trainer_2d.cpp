@@ -1,5 +1,7 @@
 #include "nodes/regression/landmark_trainer_2d.h"
 
+#include "nodes/regression/training_config_reader.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,94 +16,20 @@ namespace dde::regression {
 
 std::uint64_t LandmarkTrainingConfig::fingerprint() const {
   std::ostringstream text;
-  const auto& r = regressor;
-  // Not the stage count: each stage depends only on the settings and the stages before it,
-  // so a checkpoint of a shorter run is a valid start for a longer one. Not the runtime
-  // settings either: they do not change the stages.
-  text << r.fernsPerStage << ' ' << r.fernDepth << ' ' << r.featurePoints << ' '
-       << r.featureSigma << ' ' << r.shrinkageBeta << ' ' << r.basisDimension << ' ' << static_cast<int>(r.coding)
-       << ' ' << r.seed << ' ' << initialGuesses << ' ' << boxJitter << ' ' << mirror << ' ' << maxImages;
+  // Not the runtime settings: they do not change the stages.
+  text << regressorSettingsText(regressor) << ' ' << initialGuesses << ' ' << boxJitter << ' ' << mirror << ' '
+       << maxImages;
   return fnv1a64(text.str());
 }
 
-namespace {
-
-class ConfigReader {
- public:
-  explicit ConfigReader(std::filesystem::path file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const std::string& key, const std::string& message) const {
-    throw std::runtime_error(file_.string() + ": " + key + ": " + message);
-  }
-
-  // Checks that `node` (a map or absent) has only the `allowed` keys.
-  void onlyKeys(const YAML::Node& node, const std::string& section, const std::vector<std::string>& allowed) const {
-    if (!node) return;
-    if (!node.IsMap()) fail(section, "expected a map of settings");
-    for (const auto& entry : node) {
-      const auto key = entry.first.as<std::string>();
-      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(section + "." + key, "unknown setting (expected one of: " + list + ")");
-      }
-    }
-  }
-
-  template <class T>
-  void read(const YAML::Node& section, const std::string& sectionName, const std::string& key, T& value,
-            double low, double high) const {
-    if (!section || !section[key]) return;
-    const std::string name = sectionName + "." + key;
-    try {
-      value = section[key].as<T>();
-    } catch (const YAML::Exception&) {
-      fail(name, std::string("expected ") + (std::is_same_v<T, bool> ? "true or false" : "a number"));
-    }
-    if constexpr (!std::is_same_v<T, bool>)
-      if (static_cast<double>(value) < low || static_cast<double>(value) > high) {
-        std::ostringstream range;
-        range << "expected a value in [" << low << ", " << high << "], got " << value;
-        fail(name, range.str());
-      }
-  }
-
- private:
-  std::filesystem::path file_;
-};
-
-}  // namespace
-
 LandmarkTrainingConfig loadLandmarkTrainingConfig(const std::filesystem::path& file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::BadFile&) {
-    throw std::runtime_error(file.string() + ": cannot read the training configuration");
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(file.string() + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  }
-  ConfigReader reader(file);
+  TrainingConfigReader reader(file);
+  const YAML::Node root = reader.root();
   if (!root.IsMap()) reader.fail("(top level)", "expected the sections regressor, training, runtime");
-  reader.onlyKeys(root, "(top level)", {"regressor", "training", "runtime"});
+  reader.onlyKeys(root, "(top level)", {"model", "regressor", "training", "runtime"});
+  if (reader.modelKind() != "landmarks2d") reader.fail("model", "expected landmarks2d (this file trains the 2D regressor)");
   LandmarkTrainingConfig config;
-  auto& r = config.regressor;
-  const auto reg = root["regressor"];
-  reader.onlyKeys(reg, "regressor", {"stages", "ferns_per_stage", "fern_depth", "feature_points", "feature_sigma",
-                                     "shrinkage_beta", "basis_dimension", "output_bits", "seed", "threads"});
-  reader.read(reg, "regressor", "stages", r.stages, 1, 100);
-  reader.read(reg, "regressor", "ferns_per_stage", r.fernsPerStage, 1, 10000);
-  reader.read(reg, "regressor", "fern_depth", r.fernDepth, 1, 12);
-  reader.read(reg, "regressor", "feature_points", r.featurePoints, 2, 4000);
-  reader.read(reg, "regressor", "feature_sigma", r.featureSigma, 0.01, 10);
-  reader.read(reg, "regressor", "shrinkage_beta", r.shrinkageBeta, 0, 1e9);
-  reader.read(reg, "regressor", "basis_dimension", r.basisDimension, 0, 10000);
-  int bits = static_cast<int>(r.coding);
-  reader.read(reg, "regressor", "output_bits", bits, 8, 32);
-  if (bits != 8 && bits != 16 && bits != 32) reader.fail("regressor.output_bits", "expected 8, 16 or 32");
-  r.coding = static_cast<OutputCoding>(bits);
-  reader.read(reg, "regressor", "seed", r.seed, 0, 1.8e19);
-  reader.read(reg, "regressor", "threads", r.threads, 1, 256);
+  reader.readRegressor(root["regressor"], config.regressor);
   const auto training = root["training"];
   reader.onlyKeys(training, "training", {"initial_guesses", "box_jitter", "mirror", "max_images", "calibrate_detector"});
   reader.read(training, "training", "initial_guesses", config.initialGuesses, 1, 1000);

@@ -62,7 +62,8 @@ double RegressorTrainer::residual(const std::vector<TrainingSample>& samples) {
 }
 
 BoostedRegressor RegressorTrainer::train(std::vector<TrainingSample>& samples, BoostedRegressor partial,
-                                         const std::function<void(const BoostedRegressor&, const StageReport&)>& onStage) {
+                                         const std::function<void(const BoostedRegressor&, const StageReport&)>& onStage,
+                                         const std::function<void(int, std::vector<TrainingSample>&)>& beforeStage) {
   if (samples.empty()) throw std::invalid_argument("no training samples");
   const int dimension = static_cast<int>(samples.front().truth.size());
   for (const auto& s : samples) {
@@ -100,6 +101,7 @@ BoostedRegressor RegressorTrainer::train(std::vector<TrainingSample>& samples, B
   const int first = static_cast<int>(regressor.stages.size());
   const double totalWork = static_cast<double>(config_.stages - first) * config_.fernsPerStage;
   for (int s = first; s < config_.stages; ++s) {
+    if (beforeStage) beforeStage(s, samples);
     const auto stageStart = Clock::now();
     StageReport report;
     report.stage = s;

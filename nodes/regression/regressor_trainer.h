@@ -55,9 +55,12 @@ class RegressorTrainer {
 
   // Trains the remaining stages after those of `partial` (empty: from scratch), updating the
   // samples' estimates; `onStage` runs after every stage with the regressor so far (for
-  // checkpoints). Throws std::invalid_argument for inconsistent samples.
+  // checkpoints); `beforeStage` runs before every stage trained, with its index, and may
+  // change the samples' truths (later stages learning another target). Throws
+  // std::invalid_argument for inconsistent samples.
   BoostedRegressor train(std::vector<TrainingSample>& samples, BoostedRegressor partial = {},
-                         const std::function<void(const BoostedRegressor&, const StageReport&)>& onStage = {});
+                         const std::function<void(const BoostedRegressor&, const StageReport&)>& onStage = {},
+                         const std::function<void(int, std::vector<TrainingSample>&)>& beforeStage = {});
 
   // RMS of the local-frame residuals of the samples as they are now.
   static double residual(const std::vector<TrainingSample>& samples);

@@ -1,6 +1,8 @@
-// `dde eval`: landmark accuracy of the 2D regressor on labelled faces, side by side with
-// dlib's ERT predictor given the same boxes (and, as dlib's fair variant, its own HOG
-// detector's boxes, the convention its model was trained with).
+// `dde eval`: landmark accuracy on labelled faces of the 2D regressor and, with --dde, of the
+// DDE regressor on the tracker's first-frame path (2D landmarks → shape-vector fit →
+// DDE regression, paper §4.2), side by side with dlib's ERT predictor given the same boxes
+// (and, as dlib's fair variant, its own HOG detector's boxes, the convention its model was
+// trained with).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +13,9 @@
 
 #include "nodes/dataset/dataset.h"
 #include "nodes/detection/face_detector.h"
+#include "nodes/face_model/face_model.h"
+#include "nodes/fitting/fitting.h"
+#include "nodes/regression/dde_regressor.h"
 #include "nodes/regression/dlib_peer.h"
 #include "nodes/regression/landmark_metrics.h"
 #include "nodes/regression/landmark_model_2d.h"
@@ -65,6 +70,12 @@ int runEval(const std::vector<std::string>& args) {
   parser.option("passes", "N",
                 "regressions per face; each pass after the first starts from the bounding box of the "
                 "previous prediction (default: 1 with --box landmarks, 2 with --box detect)");
+  parser.option("dde", "FILE",
+                "also evaluate this DDE regressor (models/dde.bin): the 2D landmarks are fitted with a shape "
+                "vector (mean identity; focal length 10 face sizes, the median of the training fits) and "
+                "regressed from there; its predictions are the ones written to PRED_DIR");
+  parser.option("dde-passes", "N", "DDE regressions per face, each starting from the previous one", "2");
+  parser.option("face-model", "FILE", "face model for --dde (default: the one `dde model build` wrote)", "");
   parser.flag("no-dlib", "skip the dlib peer");
   if (auto status = parser.parse(args)) return *status;
   if (!parser.has("images") || !parser.has("out")) {
@@ -94,6 +105,19 @@ int runEval(const std::vector<std::string>& args) {
                              " points, expected 68");
   if (detect && !model.detectorMapping.calibrated)
     std::cerr << "dde eval: warning: the model has no detector box mapping; using raw detections\n";
+  // The DDE regressor on the tracker's first-frame path (optional).
+  std::optional<face::FaceModel> faceModel;
+  std::optional<regression::DdeModel> ddeModel;
+  std::optional<fitting::Fitter> fitter;
+  std::shared_ptr<const face::LandmarkEvaluator> meanUser;
+  const int ddePasses = parser.has("dde-passes") ? parseCount(parser, "dde-passes") : 2;
+  if (parser.has("dde")) {
+    const std::string path = parser.get("face-model");
+    faceModel.emplace(face::FaceModel::load(path.empty() ? face::defaultModelPath() : fs::path(path)));
+    ddeModel.emplace(regression::DdeModel::load(parser.get("dde"), &*faceModel));
+    fitter.emplace(*faceModel);
+    meanUser = std::make_shared<face::LandmarkEvaluator>(*faceModel, Eigen::VectorXd::Zero(faceModel->identityCount()));
+  }
   std::optional<detection::FaceDetector> detector;
   if (detect) detector.emplace();
   std::optional<regression::DlibLandmarkPeer> dlib;
@@ -110,6 +134,7 @@ int runEval(const std::vector<std::string>& args) {
 
   const fs::path outDir = parser.get("out");
   MethodResult mine{"dde cpr2d", {}, 0, 0};
+  MethodResult dde3d{"dde DDE regressor (from cpr2d)", {}, 0, 0};
   MethodResult dlibSame{detect ? "dlib ERT (same Viola-Jones box)" : "dlib ERT (same landmark box)", {}, 0, 0};
   MethodResult dlibOwn{"dlib ERT (own HOG detector box)", {}, 0, 0};
   for (std::size_t i = 0; i < faces.size(); ++i) {
@@ -131,11 +156,30 @@ int runEval(const std::vector<std::string>& args) {
       mine.seconds += std::chrono::duration<double>(Clock::now() - begin).count();
       ++mine.runs;
       mine.errors.push_back(regression::normalisedMeanError(predicted, truth));
+      regression::Points2d written = predicted;
+      if (ddeModel) {
+        const auto ddeBegin = Clock::now();
+        const cv::Rect2d fitted = regression::boundingBox(predicted);
+        const face::Camera camera{10.0 * std::max(fitted.width, fitted.height),
+                                  {0.5 * (gray.cols - 1), 0.5 * (gray.rows - 1)}};
+        const fitting::ShapeFit fit = fitter->fitShape({predicted, camera.principalPoint}, meanUser->identity(), camera.focal);
+        tracking::ShapeVector shape{fit.expression, fit.pose, fit.displacement.transpose()};
+        regression::DdeModel::Result result;
+        for (int pass = 0; pass < ddePasses; ++pass) {
+          result = ddeModel->regress(gray, shape, meanUser, camera, guesses, stages);
+          shape = result.shape;
+        }
+        written = result.landmarks.transpose();
+        dde3d.seconds += std::chrono::duration<double>(Clock::now() - ddeBegin).count();
+        ++dde3d.runs;
+        dde3d.errors.push_back(regression::normalisedMeanError(written, truth));
+      }
       const fs::path file = outDir / (face.name + ".pts");
       fs::create_directories(file.parent_path());
-      dataset::writePts(file, predicted);
+      dataset::writePts(file, written);
     } else {
       mine.errors.push_back(std::nullopt);
+      if (ddeModel) dde3d.errors.push_back(std::nullopt);
     }
     if (dlib) {
       if (peerBox) {
@@ -165,6 +209,7 @@ int runEval(const std::vector<std::string>& args) {
   std::printf("%-34s %11s %9s %10s %9s %11s %8s\n", "method", "detected", "mean NME", "median NME", "AUC@0.08",
               "fail@0.08", "ms/face");
   printRow(mine);
+  if (ddeModel) printRow(dde3d);
   if (dlib) {
     printRow(dlibSame);
     printRow(dlibOwn);
@@ -177,4 +222,4 @@ int runEval(const std::vector<std::string>& args) {
 
 }  // namespace
 
-DDE_COMMAND(eval, "landmark accuracy of the 2D regressor (and dlib's) on labelled faces", runEval);
+DDE_COMMAND(eval, "landmark accuracy of the 2D and DDE regressors (and dlib's) on labelled faces", runEval);

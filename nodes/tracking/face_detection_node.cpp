@@ -1,0 +1,65 @@
+// FaceDetection: Viola-Jones face boxes, only when they are needed (paper §4.2: detection for
+// the first frame and a lost track). It learns what the tracker tracks over a back edge and
+// searches on every frame while fewer faces than `max_faces` are tracked and none is (a lost
+// track is re-acquired on the next frame), and every `interval` frames while some but fewer
+// than `max_faces` are tracked (a new user entering; 15 frames is half a second at 30 fps).
+// When all `max_faces` faces are tracked it does not search at all. Boxes are mapped to the
+// 2D regressor's landmark-box convention (learnt by `dde train`).
+//   YAML: - {name: detect, type: FaceDetection, params: {max_faces: 1}}
+//         edges: source.FRAME -> detect.FRAME; back: track.TRACKS -> detect.TRACKS
+#include <opencv2/imgproc.hpp>
+
+#include "framework/node.h"
+#include "nodes/capture/frame.h"
+#include "nodes/detection/face_detector.h"
+#include "nodes/regression/landmark_model_2d.h"
+#include "nodes/tracking/face_detections.h"
+#include "nodes/tracking/face_track.h"
+
+namespace dde::tracking {
+namespace {
+
+class FaceDetectionNode : public Node {
+ public:
+  static void contract(NodeContract& c) {
+    c.summary("Viola-Jones face boxes when a track is lost or a new face may have appeared")
+        .input<capture::VideoFrame>("FRAME", "the video frames")
+        .optionalInput<FaceTracks>("TRACKS", "the tracker's latest result (a back edge)")
+        .output<FaceDetections>("FACES", "face boxes in the landmark-box convention (searched or not)")
+        .param<std::int64_t>("max_faces", 1, "no search while this many faces are tracked")
+        .param<std::int64_t>("interval", 15, "frames between searches for new faces while some are tracked")
+        .param<std::string>("landmark_model", "models/cpr2d.bin",
+                            "the 2D landmark regressor whose box convention the boxes are mapped to");
+  }
+
+  void open(const NodeParams& params) override {
+    maxFaces_ = params.get<std::int64_t>("max_faces");
+    interval_ = std::max<std::int64_t>(1, params.get<std::int64_t>("interval"));
+    if (maxFaces_ < 1) throw std::runtime_error("max_faces must be at least 1");
+    mapping_ = regression::LandmarkModel2d::load(params.get<std::string>("landmark_model")).detectorMapping;
+    detector_ = std::make_unique<detection::FaceDetector>();
+  }
+
+  void process(ProcessContext& ctx) override {
+    const auto& frame = ctx.get<capture::VideoFrame>("FRAME");
+    const std::int64_t tracked = ctx.has("TRACKS") ? static_cast<std::int64_t>(ctx.get<FaceTracks>("TRACKS").faces.size()) : 0;
+    FaceDetections out;
+    out.searched = tracked == 0 || (tracked < maxFaces_ && frame.index % interval_ == 0);
+    if (out.searched) {
+      cv::Mat gray;
+      cv::cvtColor(frame.image, gray, cv::COLOR_BGR2GRAY);
+      for (const cv::Rect2d& box : detector_->detect(gray))
+        out.boxes.push_back(mapping_.calibrated ? mapping_.toLandmarkBox(box) : box);
+    }
+    ctx.emit("FACES", std::move(out));
+  }
+
+ private:
+  std::int64_t maxFaces_ = 1, interval_ = 15;
+  regression::DetectorBoxMapping mapping_;
+  std::unique_ptr<detection::FaceDetector> detector_;
+};
+DDE_NODE(FaceDetection, FaceDetectionNode);
+
+}  // namespace
+}  // namespace dde::tracking

@@ -1,0 +1,227 @@
+#include "nodes/tracking/face_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <tbb/parallel_for.h>
+
+#include "nodes/detection/face_detector.h"
+
+namespace dde::tracking {
+
+namespace {
+
+constexpr int kLeftEyeOuter = 45, kRightEyeOuter = 36;
+
+double interOcular(const Eigen::Matrix2Xd& points) {
+  return (points.col(kLeftEyeOuter) - points.col(kRightEyeOuter)).norm();
+}
+
+cv::Rect2d boxOf(const Eigen::Matrix2Xd& points) {
+  const Eigen::Vector2d low = points.rowwise().minCoeff(), high = points.rowwise().maxCoeff();
+  return {low.x(), low.y(), high.x() - low.x(), high.y() - low.y()};
+}
+
+double median(std::deque<double> values) {
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
+fitting::ShapeFit toShapeFit(const ShapeVector& shape, const face::LandmarkBindings& bindings) {
+  fitting::ShapeFit fit;
+  fit.expression = shape.expression;
+  fit.pose = shape.pose;
+  fit.displacement = shape.displacements.transpose();
+  fit.bindings = bindings;
+  fit.meanResidual = shape.displacements.colwise().norm().mean();
+  return fit;
+}
+
+}  // namespace
+
+FaceTracker::FaceTracker(const face::FaceModel& model, const regression::DdeModel* regressor,
+                       const regression::LandmarkModel2d& landmarks, FaceTrackerOptions options)
+    : model_(model), regressor_(regressor), landmarks_(landmarks), options_(options), fitter_(model),
+      arkit_(model.expressionNames()),
+      meanIdentity_(std::make_shared<face::LandmarkEvaluator>(model, Eigen::VectorXd::Zero(model.identityCount()))) {
+  if (options_.source == LandmarkSource::Dde && !regressor_)
+    throw std::invalid_argument("the DDE landmark source needs a DDE regressor");
+}
+
+void FaceTracker::setCalibrations(const adaptation::Calibrations& calibrations) {
+  if (calibrations.focalSteps > focalSteps_ && calibrations.focal > 0) {
+    // Same image size under the new focal length: the faces' distances scale with it.
+    const double scale = calibrations.focal / focal_;
+    for (Track& track : tracks_) {
+      if (track.previous) track.previous->pose.translation.z() *= scale;
+      if (track.beforePrevious) track.beforePrevious->pose.translation.z() *= scale;
+    }
+    focal_ = calibrations.focal;
+    focalSteps_ = calibrations.focalSteps;
+  }
+  for (const auto& user : calibrations.users)
+    for (Track& track : tracks_)
+      if (track.user == user.user && user.calibration.steps > track.calibrationSteps) {
+        track.evaluator = std::make_shared<face::LandmarkEvaluator>(model_, user.calibration.identity);
+        track.calibrationSteps = user.calibration.steps;
+        track.selector.replace(user.keyframeVectors);
+      }
+}
+
+std::optional<FaceTracker::Track> FaceTracker::startTrack(const cv::Mat& gray, const cv::Rect2d& box) {
+  Track track;
+  if (!lostUsers_.empty()) {
+    track.user = lostUsers_.back().user;
+    track.calibrationSteps = lostUsers_.back().calibrationSteps;
+    track.evaluator = lostUsers_.back().evaluator;
+    lostUsers_.pop_back();
+  } else {
+    track.user = nextUser_++;
+    track.evaluator = meanIdentity_;
+  }
+  track.selector = adaptation::KeyframeSelector(options_.selection);
+  const regression::Points2d points = landmarks_.predictReboxed(gray, box, 2, options_.landmarkGuesses);
+  const fitting::ShapeFit fit = fitter_.fitShape({points, principalPoint_}, track.evaluator->identity(), focal_);
+  track.previous = ShapeVector{fit.expression, fit.pose, fit.displacement.transpose()};
+  track.landmarks = points.transpose();
+  if (!(interOcular(track.landmarks) > 2.0)) return std::nullopt;
+  track.id = nextTrackId_++;
+  return track;
+}
+
+void FaceTracker::newUser(Track& track) {
+  track.user = nextUser_++;
+  track.calibrationSteps = 0;
+  track.evaluator = meanIdentity_;
+  track.selector = adaptation::KeyframeSelector(options_.selection);
+  track.displacementHistory.clear();
+  track.spikeFrames = 0;
+  track.beforePrevious.reset();  // the old user's motion says nothing about the new one's
+  track.previousFit.reset();
+}
+
+void FaceTracker::regressDde(Track& track, const cv::Mat& gray, Eigen::Matrix2Xd& points, ShapeVector& shape,
+                            face::LandmarkBindings& bindings) const {
+  const face::Camera cam = camera();
+  const auto regressed =
+      regressor_->regress(gray, *track.previous, track.evaluator, cam, options_.guesses, -1, options_.parallelGuesses);
+  bindings = track.evaluator->bindings(regressed.shape.expression, regressed.shape.pose, cam);
+  const postprocess::PostProcessor post(*track.evaluator, options_.postprocess);
+  shape = post.process(regressed.shape, regressed.landmarks, cam, bindings, track.previous ? &*track.previous : nullptr,
+                       track.beforePrevious ? &*track.beforePrevious : nullptr)
+              .shape;
+  points = regressed.landmarks;
+}
+
+void FaceTracker::regressCpr2d(Track& track, const cv::Mat& gray, Eigen::Matrix2Xd& points, ShapeVector& shape,
+                              face::LandmarkBindings& bindings) const {
+  const regression::Points2d found = landmarks_.predict(gray, boxOf(track.landmarks), options_.landmarkGuesses);
+  const fitting::ShapeFit fit = fitter_.fitShape({found, principalPoint_}, track.evaluator->identity(), focal_,
+                                                 track.previousFit ? &*track.previousFit : nullptr);
+  track.previousFit = fit;
+  bindings = fit.bindings;
+  shape = ShapeVector{fit.expression, fit.pose, fit.displacement.transpose()};
+  points = found.transpose();
+}
+
+FaceTracker::Step FaceTracker::step(Track& track, const cv::Mat& gray, std::int64_t frame) {
+  Eigen::Matrix2Xd points;
+  ShapeVector shape;
+  face::LandmarkBindings bindings;
+  if (options_.source == LandmarkSource::Dde) regressDde(track, gray, points, shape, bindings);
+  else regressCpr2d(track, gray, points, shape, bindings);
+
+  Step result;
+  const double iod = interOcular(points);
+  const cv::Rect2d box = boxOf(points);
+  const cv::Rect2d image(0, 0, imageSize_.width, imageSize_.height);
+  const double displacement = iod > 0 ? shape.displacements.colwise().norm().mean() / iod : INFINITY;
+  track.lost = !(iod > 2.0) || !points.allFinite() || (box & image).area() < 0.5 * box.area() ||
+               displacement > options_.lostDisplacement;
+  if (track.lost) return result;
+
+  // New user: |D| well above its recent median for several frames in a row.
+  if (static_cast<int>(track.displacementHistory.size()) >= options_.spikeHistory / 2 &&
+      displacement > options_.newUserSpike * median(track.displacementHistory))
+    ++track.spikeFrames;
+  else
+    track.spikeFrames = 0;
+  track.displacementHistory.push_back(displacement);
+  if (static_cast<int>(track.displacementHistory.size()) > options_.spikeHistory) track.displacementHistory.pop_front();
+  if (track.spikeFrames >= options_.newUserFrames) newUser(track);
+
+  track.beforePrevious = track.previous;
+  track.previous = shape;
+  track.landmarks = points;
+
+  const bool keyframe = track.selector.consider(
+      adaptation::KeyframeSelector::expressionRotationVector(shape.pose.rotation, shape.expression));
+  if (keyframe) {
+    adaptation::KeyframeSample sample;
+    sample.track = track.id;
+    sample.user = track.user;
+    sample.frame = frame;
+    sample.focal = focal_;
+    sample.image.points = points.transpose();
+    sample.image.principalPoint = principalPoint_;
+    sample.shape = toShapeFit(shape, bindings);
+    result.keyframe = std::move(sample);
+  }
+  FaceTrack& face = result.face;
+  face.id = track.id;
+  face.landmarks = points.transpose();
+  face.rotation = shape.pose.rotation;
+  face.translation = shape.pose.translation;
+  face.focal = focal_;
+  face.blendshapes = arkit_.toArkit(shape.expression);
+  face.keyframe = keyframe;
+  return result;
+}
+
+FaceTracker::Result FaceTracker::track(const cv::Mat& gray, std::int64_t frame, double seconds,
+                                     const std::vector<cv::Rect2d>& faceBoxes) {
+  if (gray.size() != imageSize_) {
+    imageSize_ = gray.size();
+    principalPoint_ = {0.5 * (gray.cols - 1), 0.5 * (gray.rows - 1)};
+    if (focalSteps_ == 0) focal_ = options_.initialFocal > 0 ? options_.initialFocal : gray.cols;
+  }
+  Result result;
+  result.tracks.frame = frame;
+  result.tracks.seconds = seconds;
+
+  // New tracks from boxes no current track covers.
+  for (const cv::Rect2d& box : faceBoxes) {
+    if (static_cast<int>(tracks_.size()) >= options_.maxFaces) break;
+    const bool covered = std::any_of(tracks_.begin(), tracks_.end(), [&](const Track& t) {
+      return detection::overlap(boxOf(t.landmarks), box) > 0.3;
+    });
+    if (covered) continue;
+    if (auto started = startTrack(gray, box)) tracks_.push_back(std::move(*started));
+  }
+
+  std::vector<Step> steps(tracks_.size());
+  tbb::parallel_for(std::size_t{0}, tracks_.size(), [&](std::size_t i) { steps[i] = step(tracks_[i], gray, frame); });
+
+  // Two tracks on one face: keep the older (lower id, earlier in the list).
+  for (std::size_t i = 0; i < tracks_.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (!tracks_[i].lost && !tracks_[j].lost &&
+          detection::overlap(boxOf(tracks_[i].landmarks), boxOf(tracks_[j].landmarks)) > 0.5)
+        tracks_[i].lost = true;
+
+  std::vector<Track> kept;
+  for (std::size_t i = 0; i < tracks_.size(); ++i) {
+    if (tracks_[i].lost) {
+      lostUsers_.push_back({tracks_[i].user, tracks_[i].calibrationSteps, tracks_[i].evaluator});
+      if (static_cast<int>(lostUsers_.size()) > options_.maxFaces) lostUsers_.erase(lostUsers_.begin());
+      continue;
+    }
+    result.tracks.faces.push_back(steps[i].face);
+    if (steps[i].keyframe) result.keyframes.samples.push_back(std::move(*steps[i].keyframe));
+    kept.push_back(std::move(tracks_[i]));
+  }
+  tracks_ = std::move(kept);
+  return result;
+}
+
+}  // namespace dde::tracking

@@ -1,0 +1,141 @@
+// The face tracker of paper Fig. 2 for up to N faces of one camera: per track, the frame's
+// landmarks and shape vector under the track's latest calibration (u, f), representative-
+// frame selection (§5.1); the adaptation itself (§5.2) runs elsewhere (the asynchronous
+// DemAdaptation node) and its results come back through setCalibrations().
+//
+// Where the landmarks come from (LandmarkSource):
+// - Dde: the paper. DDE regression from the previous frame's shape vector (§4.2), then
+//   post-processing (§4.3).
+// - Cpr2d: the 2D landmark regressor from the previous frame's landmark box, then a fit of
+//   (e, R, t) to its landmarks under (u, f) (fitting::Fitter::fitShape, warm-started).
+// Measured on the sample clips (models/dde.md): our DDE regressor drifts from the face within
+// a few seconds (its landmark error does not shrink from a close start), the 2D path does
+// not, so the shipped graphs use Cpr2d until a better DDE model exists.
+//
+// Track management:
+// - A track starts from a face box (the FaceDetection node's, in the 2D regressor's
+//   landmark-box convention) that no track covers: 2D CPR landmarks → a shape vector fitted
+//   to them under the mean identity and the camera's focal length (§4.2 first frame), then
+//   regressed on the same frame.
+// - A track is lost when its landmarks leave the image or collapse, or when the regressed
+//   landmarks are far from the face model's reach (mean |D| above lost_displacement × the
+//   inter-ocular distance); two tracks on one face keep the older.
+// - A new user on a track (someone else sat down while tracking continued, Fig. 8) shows as a
+//   spike in the displacements: the identity of the previous user no longer fits, so the mean
+//   |D| jumps well above its recent median and stays there. The track then gets a new user
+//   number and the mean identity; adaptation starts over for it. A track that starts after
+//   one was lost takes over the lost track's user and identity (most often the same person
+//   turned away for a moment; if not, the spike test notices).
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "nodes/adaptation/adaptation_packets.h"
+#include "nodes/adaptation/keyframe_selector.h"
+#include "nodes/face_model/arkit.h"
+#include "nodes/face_model/face_model.h"
+#include "nodes/fitting/fitting.h"
+#include "nodes/postprocess/postprocessor.h"
+#include "nodes/regression/dde_regressor.h"
+#include "nodes/regression/landmark_model_2d.h"
+#include "nodes/tracking/face_track.h"
+#include "nodes/tracking/shape_vector.h"
+
+namespace dde::tracking {
+
+enum class LandmarkSource { Dde, Cpr2d };
+
+struct FaceTrackerOptions {
+  LandmarkSource source = LandmarkSource::Dde;
+  int maxFaces = 1;
+  int guesses = -1;                  // K of §4.2; −1: the model's
+  int landmarkGuesses = 5;           // 2D regressor guesses (start of a track, and Cpr2d)
+  double initialFocal = 0;           // pixels until adaptation estimates f; 0: the image width
+                                     // (a ~53° horizontal field of view, a common webcam)
+  double lostDisplacement = 0.15;    // × inter-ocular distance (measured: 0.02-0.08 on the clips)
+  double newUserSpike = 2.5;         // mean |D| above this × its recent median ...
+  int newUserFrames = 5;             // ... for this many frames in a row
+  int spikeHistory = 60;             // frames of |D| history the median is taken over
+  bool parallelGuesses = true;       // regress the K guesses in parallel when cores are free
+  postprocess::PostProcessOptions postprocess;
+  adaptation::KeyframeSelectorOptions selection;
+};
+
+class FaceTracker {
+ public:
+  // The models must outlive the tracker.
+  // `regressor` may be null with LandmarkSource::Cpr2d.
+  FaceTracker(const face::FaceModel& model, const regression::DdeModel* regressor,
+             const regression::LandmarkModel2d& landmarks, FaceTrackerOptions options = {});
+
+  struct Result {
+    FaceTracks tracks;
+    adaptation::Keyframes keyframes;  // frames the selector accepted this frame
+  };
+  // One frame (CV_8UC1). `faceBoxes`: detections this frame (may be empty: no search ran).
+  Result track(const cv::Mat& gray, std::int64_t frame, double seconds, const std::vector<cv::Rect2d>& faceBoxes);
+
+  // The latest calibrations from adaptation (identities per user, the shared focal length).
+  void setCalibrations(const adaptation::Calibrations& calibrations);
+
+  double focal() const { return focal_; }
+  int trackCount() const { return static_cast<int>(tracks_.size()); }
+
+ private:
+  struct Track {
+    int id = 0;
+    std::uint64_t user = 0;
+    int calibrationSteps = 0;
+    std::shared_ptr<const face::LandmarkEvaluator> evaluator;  // B(u) of the current identity
+    std::optional<ShapeVector> previous, beforePrevious;      // post-processed, for E_tm
+    std::optional<fitting::ShapeFit> previousFit;              // Cpr2d: the warm start
+    Eigen::Matrix2Xd landmarks;                                // S of the last frame
+    adaptation::KeyframeSelector selector;
+    std::deque<double> displacementHistory;                    // mean |D| / IOD per frame
+    int spikeFrames = 0;
+    bool lost = false;
+  };
+  struct Step {
+    FaceTrack face;
+    std::optional<adaptation::KeyframeSample> keyframe;
+  };
+
+  std::optional<Track> startTrack(const cv::Mat& gray, const cv::Rect2d& box);
+  Step step(Track& track, const cv::Mat& gray, std::int64_t frame);
+  // This frame's landmarks S (2 × 68), shape vector and vertex choice, by the options' source.
+  void regressDde(Track& track, const cv::Mat& gray, Eigen::Matrix2Xd& points, ShapeVector& shape,
+                  face::LandmarkBindings& bindings) const;
+  void regressCpr2d(Track& track, const cv::Mat& gray, Eigen::Matrix2Xd& points, ShapeVector& shape,
+                    face::LandmarkBindings& bindings) const;
+  void newUser(Track& track);
+  face::Camera camera() const { return {focal_, principalPoint_}; }
+
+  const face::FaceModel& model_;
+  const regression::DdeModel* regressor_;
+  const regression::LandmarkModel2d& landmarks_;
+  FaceTrackerOptions options_;
+  fitting::Fitter fitter_;
+  face::ArkitMapping arkit_;
+  std::shared_ptr<const face::LandmarkEvaluator> meanIdentity_;
+  std::vector<Track> tracks_;
+  struct LostUser {
+    std::uint64_t user;
+    int calibrationSteps;
+    std::shared_ptr<const face::LandmarkEvaluator> evaluator;
+  };
+  std::vector<LostUser> lostUsers_;  // most recent last
+  int nextTrackId_ = 0;
+  std::uint64_t nextUser_ = 1;
+  double focal_ = 0;
+  int focalSteps_ = 0;
+  Eigen::Vector2d principalPoint_ = Eigen::Vector2d::Zero();
+  cv::Size imageSize_;
+};
+
+}  // namespace dde::tracking

@@ -1,0 +1,89 @@
+// FaceTracker: the tracker of face_tracker.h as a node. Face boxes come from a FaceDetection
+// node; representative frames go to the asynchronous DemAdaptation node, whose calibrations
+// come back over a back edge, so tracking never waits for adaptation.
+//   YAML: - {name: track, type: FaceTracker, params: {regressor: cpr2d, max_faces: 1}}
+//         edges: source.FRAME -> track.FRAME; detect.FACES -> track.FACES;
+//                track.KEYFRAMES -> adapt.KEYFRAMES; back: adapt.CALIBRATION -> track.CALIBRATION
+#include <opencv2/imgproc.hpp>
+
+#include "framework/node.h"
+#include "nodes/adaptation/adaptation_packets.h"
+#include "nodes/capture/frame.h"
+#include "nodes/tracking/face_tracker.h"
+#include "nodes/tracking/face_detections.h"
+
+namespace dde::tracking {
+namespace {
+
+class FaceTrackerNode : public Node {
+ public:
+  static void contract(NodeContract& c) {
+    c.summary("tracks faces: DDE regression, post-processing, representative frames (paper Fig. 2)")
+        .input<capture::VideoFrame>("FRAME", "the video frames")
+        .optionalInput<FaceDetections>("FACES", "face boxes (FaceDetection) to start tracks from")
+        .optionalInput<adaptation::Calibrations>("CALIBRATION", "the latest adaptation result (a back edge)")
+        .output<FaceTracks>("TRACKS", "the tracked faces (or none) per frame")
+        .output<adaptation::Keyframes>("KEYFRAMES", "representative frames for adaptation")
+        .param<std::string>("regressor", "cpr2d",
+                            "where each frame's landmarks come from: dde (the paper's DDE regression and "
+                            "post-processing) or cpr2d (the 2D regressor and a shape fit; see face_tracker.h)")
+        .param<std::string>("model", "models/dde.bin", "the DDE regressor (regressor: dde)")
+        .param<std::string>("landmark_model", "models/cpr2d.bin", "the 2D regressor (starts every track)")
+        .param<std::string>("face_model", "", "the face model file; empty: the one dde model build wrote")
+        .param<std::int64_t>("max_faces", 1, "faces tracked at once")
+        .param<std::int64_t>("guesses", 0, "DDE: K guesses regressed per face and frame; 0: the model's")
+        .param<double>("focal", 0.0, "focal length in pixels until adaptation estimates it; 0: the image width")
+        .param<double>("lost_displacement", 0.15,
+                       "a face whose mean displacement exceeds this x the eye-corner distance is lost")
+        .param<bool>("parallel_guesses", true, "regress a face's guesses on several cores");
+  }
+
+  void open(const NodeParams& params) override {
+    const std::string faceModelPath = params.get<std::string>("face_model");
+    faceModel_ = std::make_unique<face::FaceModel>(
+        face::FaceModel::load(faceModelPath.empty() ? face::defaultModelPath() : std::filesystem::path(faceModelPath)));
+    FaceTrackerOptions options;
+    const std::string source = params.get<std::string>("regressor");
+    if (source == "dde") {
+      options.source = LandmarkSource::Dde;
+      regressor_ = std::make_unique<regression::DdeModel>(
+          regression::DdeModel::load(params.get<std::string>("model"), faceModel_.get()));
+    } else if (source == "cpr2d") {
+      options.source = LandmarkSource::Cpr2d;
+    } else {
+      throw std::runtime_error("parameter regressor: expected dde or cpr2d, got '" + source + "'");
+    }
+    landmarks_ = std::make_unique<regression::LandmarkModel2d>(
+        regression::LandmarkModel2d::load(params.get<std::string>("landmark_model")));
+    options.maxFaces = static_cast<int>(params.get<std::int64_t>("max_faces"));
+    if (options.maxFaces < 1) throw std::runtime_error("max_faces must be at least 1");
+    const auto guesses = params.get<std::int64_t>("guesses");
+    options.guesses = guesses > 0 ? static_cast<int>(guesses) : -1;
+    options.initialFocal = params.get<double>("focal");
+    options.lostDisplacement = params.get<double>("lost_displacement");
+    options.parallelGuesses = params.get<bool>("parallel_guesses");
+    tracker_ = std::make_unique<FaceTracker>(*faceModel_, regressor_.get(), *landmarks_, options);
+  }
+
+  void process(ProcessContext& ctx) override {
+    if (ctx.has("CALIBRATION")) tracker_->setCalibrations(ctx.get<adaptation::Calibrations>("CALIBRATION"));
+    const auto& frame = ctx.get<capture::VideoFrame>("FRAME");
+    cv::Mat gray;
+    cv::cvtColor(frame.image, gray, cv::COLOR_BGR2GRAY);
+    static const std::vector<cv::Rect2d> none;
+    const auto& boxes = ctx.has("FACES") ? ctx.get<FaceDetections>("FACES").boxes : none;
+    auto result = tracker_->track(gray, frame.index, frame.seconds, boxes);
+    if (!result.keyframes.samples.empty()) ctx.emit("KEYFRAMES", std::move(result.keyframes));
+    ctx.emit("TRACKS", std::move(result.tracks));
+  }
+
+ private:
+  std::unique_ptr<face::FaceModel> faceModel_;
+  std::unique_ptr<regression::DdeModel> regressor_;
+  std::unique_ptr<regression::LandmarkModel2d> landmarks_;
+  std::unique_ptr<FaceTracker> tracker_;
+};
+DDE_NODE(FaceTracker, FaceTrackerNode);
+
+}  // namespace
+}  // namespace dde::tracking
