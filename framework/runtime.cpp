@@ -458,7 +458,16 @@ class GraphRunner::Impl {
     return out;
   }
 
+  static bool hasMainInput(const RuntimeNode& node, const Frame& frame) {
+    for (const InputSlot& slot : node.inputs)
+      if (slot.connected && !slot.back && !frame.packets[slot.offset].empty()) return true;
+    return false;
+  }
+
   void enqueue(RuntimeNode& node, const Frame& frame) {
+    // A frame with nothing for the node would be skipped anyway; queued, it could push out
+    // one that has something (a tracker's rare keyframes among empty frames).
+    if (!hasMainInput(node, frame)) return;
     Frame copy = frame;
     copy.token.reset();  // async work never holds the main path's frame slot
     std::lock_guard lock(node.queueMutex);
