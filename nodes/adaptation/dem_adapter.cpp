@@ -165,10 +165,12 @@ void DemAdapter::solveJointly() {
   };
   double energy = totalEnergy(evaluator, shapes, focal);
 
+  // Per keyframe, over its free unknowns only — (ω, t) and the expression weights not held
+  // at a bound (the sparsity prior keeps most at 0, so the blocks stay small).
   struct Block {
-    Eigen::MatrixXd H, C;   // (ω, t, e) x (ω, t, e) and x (u, log f)
+    std::vector<int> free;  // indices into (ω, t, e)
+    Eigen::MatrixXd H, C;   // free x free, free x (u, log f)
     Eigen::VectorXd g;
-    std::vector<int> held;  // expression weights held at a bound
   };
   std::vector<Block> blocks(count);
   double damping = 1e-3;
@@ -184,23 +186,44 @@ void DemAdapter::solveJointly() {
       const face::Landmarks projected = evaluator.evaluate(shape.expression, shape.pose, camera, &shape.bindings);
       const Eigen::VectorXd residual = keyframe.target - flatten(projected.image);
       const face::LandmarkJacobians j = evaluator.jacobians(shape.expression, shape.pose, camera, shape.bindings, true);
-      Eigen::MatrixXd local(2 * face::kLandmarkCount, kPose + expressions), global(2 * face::kLandmarkCount, shared);
-      local << j.rotation, j.translation, j.expression;
-      global << j.identity, focal * j.focal;  // d/d log f
+      // The translation as (t_x/t_z, t_y/t_z, log(t_z/f)): then f → αf with the face at α
+      // times the distance — same image size and position, other foreshortening, the valley
+      // along which f, the faces' distances and the identity's depth trade — is a straight
+      // line in the unknowns, not a curve Levenberg-Marquardt would crawl along.
+      const Eigen::Vector3d& t = shape.pose.translation;
+      Eigen::Matrix3d translationChain = Eigen::Matrix3d::Zero();
+      translationChain(0, 0) = translationChain(1, 1) = t.z();
+      translationChain.col(2) = t;
+      const Eigen::MatrixXd translationJ = j.translation * translationChain;
+      Eigen::MatrixXd global(2 * face::kLandmarkCount, shared);
+      global << j.identity, focal * j.focal + j.translation * t;  // d/d log f, t_z/f fixed
+      // The expressions' gradient decides which weights stay at their bound for this step.
+      const Eigen::VectorXd expressionG =
+          j.expression.transpose() * residual -
+          keyframe.sigma2 * (shape.expression.array() + 0.5 * options_.expressionSparsity).matrix();
       Block& b = blocks[l];
-      b.H.noalias() = local.transpose() * local;
-      b.C.noalias() = local.transpose() * global;
-      b.g.noalias() = local.transpose() * residual;
-      b.H.diagonal().tail(expressions).array() += keyframe.sigma2;
-      b.g.tail(expressions) -= keyframe.sigma2 * (shape.expression.array() + 0.5 * options_.expressionSparsity).matrix();
-      b.held.clear();
+      b.free = {0, 1, 2, 3, 4, 5};
       for (int i = 0; i < expressions; ++i) {
-        const double value = shape.expression[i], push = b.g[kPose + i];
-        if ((value <= 0 && push < 0) || (value >= 1 && push > 0)) b.held.push_back(kPose + i);
+        const double value = shape.expression[i], push = expressionG[i];
+        if (!((value <= 0 && push < 0) || (value >= 1 && push > 0))) b.free.push_back(kPose + i);
       }
-      sharedH.noalias() += global.transpose() * global;
+      const int m = static_cast<int>(b.free.size());
+      Eigen::MatrixXd local(2 * face::kLandmarkCount, m);
+      local.leftCols<3>() = j.rotation;
+      local.middleCols<3>(3) = translationJ;
+      b.g.resize(m);
+      b.g.head<kPose>() = local.leftCols<kPose>().transpose() * residual;
+      for (int a = kPose; a < m; ++a) {
+        local.col(a) = j.expression.col(b.free[a] - kPose);
+        b.g[a] = expressionG[b.free[a] - kPose];
+      }
+      b.H.noalias() = local.transpose() * local;
+      b.H.diagonal().tail(m - kPose).array() += keyframe.sigma2;
+      b.C.noalias() = local.transpose() * global;
+      sharedH.selfadjointView<Eigen::Lower>().rankUpdate(global.transpose());
       sharedG.noalias() += global.transpose() * residual;
     }
+    sharedH.triangularView<Eigen::StrictlyUpper>() = sharedH.transpose();
 
     bool accepted = false, converged = false;
     for (int attempt = 0; attempt < 8 && !accepted; ++attempt) {
@@ -208,30 +231,30 @@ void DemAdapter::solveJointly() {
       reduced.diagonal() += damping * sharedH.diagonal().cwiseMax(1e-9);
       Eigen::VectorXd reducedG = sharedG;
       std::vector<Eigen::LDLT<Eigen::MatrixXd>> factors(count);
-      std::vector<Eigen::MatrixXd> C(count);
-      std::vector<Eigen::VectorXd> g(count);
       for (int l = 0; l < count; ++l) {
-        Eigen::MatrixXd H = blocks[l].H;
-        H.diagonal() += damping * blocks[l].H.diagonal().cwiseMax(1e-9);
-        C[l] = blocks[l].C;
-        g[l] = blocks[l].g;
-        for (int i : blocks[l].held) {  // decoupled, step 0
-          H.row(i).setZero(), H.col(i).setZero(), H(i, i) = 1;
-          C[l].row(i).setZero(), g[l](i) = 0;
-        }
+        const Block& b = blocks[l];
+        Eigen::MatrixXd H = b.H;
+        H.diagonal() += damping * b.H.diagonal().cwiseMax(1e-9);
         factors[l].compute(H);
-        reduced.noalias() -= C[l].transpose() * factors[l].solve(C[l]);
-        reducedG.noalias() -= C[l].transpose() * factors[l].solve(g[l]);
+        const Eigen::MatrixXd solvedC = factors[l].solve(b.C);
+        reduced.noalias() -= b.C.transpose() * solvedC;
+        reducedG.noalias() -= solvedC.transpose() * b.g;
       }
       const Eigen::VectorXd sharedStep = reduced.ldlt().solve(reducedG);
       std::vector<fitting::ShapeFit> trial = shapes;
       bool valid = sharedStep.allFinite();
       for (int l = 0; l < count && valid; ++l) {
-        const Eigen::VectorXd step = factors[l].solve(g[l] - C[l] * sharedStep);
+        const Block& b = blocks[l];
+        const Eigen::VectorXd step = factors[l].solve(b.g - b.C * sharedStep);
         fitting::ShapeFit& shape = trial[l];
         shape.pose.rotation = face::applyRotationUpdate(shape.pose.rotation, step.head<3>());
-        shape.pose.translation += step.segment<3>(3);
-        shape.expression = (shape.expression + step.tail(expressions)).cwiseMax(0.0).cwiseMin(1.0);
+        Eigen::Vector3d& t = shape.pose.translation;
+        const double z = t.z() * std::exp(step[5] + sharedStep[identities]);
+        t = Eigen::Vector3d(t.x() / t.z() + step[3], t.y() / t.z() + step[4], 1.0) * z;
+        for (int a = kPose; a < static_cast<int>(b.free.size()); ++a) {
+          double& weight = shape.expression[b.free[a] - kPose];
+          weight = std::clamp(weight + step[a], 0.0, 1.0);
+        }
         valid = step.allFinite() && shape.pose.translation.z() > 1.0;  // in front of the camera
       }
       if (valid) {

@@ -46,8 +46,11 @@ struct AdapterOptions {
   // 700), at 10 f ends within 1%; at 0 it is as good but the noisy e of 53 weights makes
   // every frame a new representative one.
   double expressionSparsity = 10.0;
-  int rounds = 2;                   // contour re-selection + joint solve per step (measured:
-                                    // 1 leaves f 1-2% less converged, 3 costs 40% more)
+  // Contour re-selection + joint solve per step, and when a solve stops. Measured on
+  // tests/adaptation's sequence (f at 400 frames, identity error, ms per step): 2 rounds at
+  // 1e-5: 700.7 px, 0.030 cm, 100 ms; 2 at 1e-4: 697 px, 0.035 cm, 66 ms; 1 at 1e-5: 695 px,
+  // 0.038 cm, 71 ms; 2 at 3e-4: 685 px, 0.053 cm, 47 ms.
+  int rounds = 2;
   int iterations = 30;              // Levenberg-Marquardt steps per round at most
   double relativeTolerance = 1e-5;  // a round ends when a step lowers the energy by less
 };

@@ -6,12 +6,13 @@
 // Measured (2026-12-12, RelWithDebInfo, 2 shared cores; ConvergesOnASyntheticSequence prints
 // it): from f = 910 px (30% off, truth 700) and the mean identity (landmark error 0.37 cm),
 //   frames        100     200     400
-//   f (px)        696.5   704.3   703.4   (0.5% off at 400)
-//   identity, cm  0.038   0.028   0.027   (14x smaller)
-//   keyframes     19      37      41
-// mean 182 ms per adaptation step (41 keyframes at the end). Before the joint solve (u, then f
-// by a 1D search, then a re-fit, once per step) f reached only 857 px and the identity error
-// grew to 1.0 cm: u absorbed the focal error.
+//   f (px)        700.9   701.3   700.7   (0.1% off at 400)
+//   identity, cm  0.038   0.031   0.030   (12x smaller)
+//   keyframes     20      35      39
+// 82-100 ms per adaptation step on this 10-mode test model (dem_adapter_bench: the 75-mode
+// model). Other seeds of the sequence (22, 23): f 682-683 px, identity error 0.53 → 0.03-0.05
+// cm. Before the joint solve (u, then f by a 1D search, then a re-fit, once per step) f
+// reached only 857 px and the identity error grew to 1.0 cm: u absorbed the focal error.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -22,54 +23,16 @@
 #include <random>
 
 #include "nodes/adaptation/dem_adapter.h"
+#include "tests/adaptation/synthetic_sequence.h"
 #include "tests/face_model/test_model.h"
 
 namespace dde::adaptation {
 namespace {
 
 using face::testing::testModel;
-
-constexpr double kLabelNoise = 0.5;  // pixels
-
-struct Sequence {
-  Eigen::VectorXd identity;
-  double focal = 700;
-  Eigen::Vector2d principalPoint{320, 240};
-  std::vector<fitting::Observation> frames;
-};
-
-// A user talking and turning the head in front of a webcam at 45-60 cm (yaw ±34°, one
-// swing each way in 400 frames), 0.5 px label noise.
-Sequence makeSequence(int frameCount) {
-  const face::FaceModel& model = testModel();
-  Sequence sequence;
-  std::mt19937 random(21);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  sequence.identity = Eigen::VectorXd(model.identityCount());
-  for (int i = 0; i < model.identityCount(); ++i) sequence.identity[i] = 1.2 * normal(random);
-  const face::LandmarkEvaluator evaluator(model, sequence.identity);
-  const face::Camera camera{sequence.focal, sequence.principalPoint};
-  for (int t = 0; t < frameCount; ++t) {
-    const double phase = t / 25.0;
-    Eigen::VectorXd e = Eigen::VectorXd::Zero(face::kExpressionCount);
-    e[model.expressionIndex("jawOpen")] = 0.35 * (1 + std::sin(2.1 * phase));
-    e[model.expressionIndex("mouthSmile_L")] = 0.3 * (1 + std::sin(0.7 * phase));
-    e[model.expressionIndex("mouthSmile_R")] = 0.3 * (1 + std::sin(0.7 * phase + 0.5));
-    e[model.expressionIndex("browInnerUp_L")] = e[model.expressionIndex("browInnerUp_R")] =
-        0.4 * (1 + std::sin(0.45 * phase));
-    const face::RigidPose pose{face::rotationFromVector({0.25 * std::sin(0.55 * phase), 0.6 * std::sin(0.35 * phase),
-                                                         0.1 * std::sin(0.8 * phase)}),
-                               {3 * std::sin(0.3 * phase), 2 * std::sin(0.4 * phase), 52 + 7 * std::sin(0.2 * phase)}};
-    const face::Landmarks landmarks = evaluator.evaluate(e, pose, camera);
-    fitting::Observation frame;
-    frame.principalPoint = sequence.principalPoint;
-    for (int k = 0; k < face::kLandmarkCount; ++k)
-      frame.points.row(k) << landmarks.image(0, k) + kLabelNoise * normal(random),
-          landmarks.image(1, k) + kLabelNoise * normal(random);
-    sequence.frames.push_back(frame);
-  }
-  return sequence;
-}
+using testing::kLabelNoise;
+using testing::makeSequence;
+using testing::Sequence;
 
 // The identity's landmark error: RMS over the 68 landmarks of B(u)·0 − B(u_true)·0, the
 // neutral faces in model space (centimetres), with the frontal pose's contour vertices.
@@ -105,7 +68,7 @@ std::vector<double> adaptAlong(const Sequence& sequence, DemAdapter& adapter, co
 
 TEST(DemAdapter, ConvergesOnASyntheticSequence) {
   const face::FaceModel& model = testModel();
-  const Sequence sequence = makeSequence(400);
+  const Sequence sequence = makeSequence(testModel(), 400);
   // Tracker and adapter both assume the sequence's label noise.
   fitting::FitOptions tracking;
   tracking.noisePixels = kLabelNoise;
@@ -136,7 +99,7 @@ TEST(DemAdapter, ConvergesOnASyntheticSequence) {
 
 TEST(DemAdapter, ResetForgetsTheUserButKeepsTheCamera) {
   const face::FaceModel& model = testModel();
-  Sequence sequence = makeSequence(30);
+  const Sequence sequence = makeSequence(testModel(), 30);
   const fitting::Fitter tracker(model);
   DemAdapter adapter(model, {Eigen::VectorXd::Zero(model.identityCount()), 800});
   adaptAlong(sequence, adapter, tracker, [](int) {});
