@@ -7,22 +7,29 @@ set(fuzz_target_sources fuzz_graph.cpp fuzz_pts.cpp fuzz_face_model.cpp fuzz_lan
 set(fuzz_libraries dde_framework dde_core dde_capture dde_dataset dde_face_model dde_regression)
 
 if(DDE_FUZZ)
-  # program name -> target function, source
-  set(fuzzers
-    "fuzz_graph_loader graphLoader fuzz_graph.cpp"
-    "fuzz_pts_reader ptsReader fuzz_pts.cpp"
-    "fuzz_face_model faceModel fuzz_face_model.cpp"
-    "fuzz_landmark_model landmarkModel fuzz_landmark_model.cpp"
-    "fuzz_pixel_format pixelFormat fuzz_pixel_format.cpp")
-  foreach(entry IN LISTS fuzzers)
-    separate_arguments(entry)
-    list(GET entry 0 program)
-    list(GET entry 1 function)
-    list(GET entry 2 source)
-    add_executable(${program} ${source} scratch_file.cpp)
-    target_compile_definitions(${program} PRIVATE DDE_FUZZ_ENTRY=${function})
+  # program name -> target function, source, what it links. The landmark model's three
+  # sources are compiled in rather than the whole regression module (trainers, dlib), which
+  # keeps the fuzz tree's cold build short.
+  set(regression_loader ${CMAKE_SOURCE_DIR}/nodes/regression/landmark_model_2d.cpp
+    ${CMAKE_SOURCE_DIR}/nodes/regression/boosted_regressor.cpp ${CMAKE_SOURCE_DIR}/nodes/regression/triangle_features.cpp)
+  add_executable(fuzz_graph_loader fuzz_graph.cpp scratch_file.cpp)
+  target_compile_definitions(fuzz_graph_loader PRIVATE DDE_FUZZ_ENTRY=graphLoader)
+  dde_link_modules(fuzz_graph_loader dde_framework dde_core dde_capture)
+  add_executable(fuzz_pts_reader fuzz_pts.cpp scratch_file.cpp)
+  target_compile_definitions(fuzz_pts_reader PRIVATE DDE_FUZZ_ENTRY=ptsReader)
+  dde_link_modules(fuzz_pts_reader dde_framework dde_dataset)
+  add_executable(fuzz_face_model fuzz_face_model.cpp scratch_file.cpp)
+  target_compile_definitions(fuzz_face_model PRIVATE DDE_FUZZ_ENTRY=faceModel)
+  dde_link_modules(fuzz_face_model dde_framework dde_face_model)
+  add_executable(fuzz_landmark_model fuzz_landmark_model.cpp scratch_file.cpp ${regression_loader})
+  target_compile_definitions(fuzz_landmark_model PRIVATE DDE_FUZZ_ENTRY=landmarkModel)
+  target_link_libraries(fuzz_landmark_model PRIVATE dde_framework Eigen3::Eigen TBB::tbb ${OpenCV_LIBS})
+  add_executable(fuzz_pixel_format fuzz_pixel_format.cpp scratch_file.cpp)
+  target_compile_definitions(fuzz_pixel_format PRIVATE DDE_FUZZ_ENTRY=pixelFormat)
+  dde_link_modules(fuzz_pixel_format dde_framework dde_capture)
+  foreach(program fuzz_graph_loader fuzz_pts_reader fuzz_face_model fuzz_landmark_model fuzz_pixel_format)
+    target_include_directories(${program} PRIVATE ${CMAKE_SOURCE_DIR})
     target_link_options(${program} PRIVATE -fsanitize=fuzzer)
-    dde_link_modules(${program} ${fuzz_libraries})
   endforeach()
   return()
 endif()
