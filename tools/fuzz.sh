@@ -46,7 +46,7 @@ data_dir=${DDE_DATA_DIR:-../shared/data}
 seed_corpus() {  # TARGET DIR: fills DIR with the target's seeds
   local target=$1 dir=$2 name=${1#fuzz_}
   mkdir -p "$dir"
-  [ -d "tests/fuzz/corpus/$name" ] && cp -n tests/fuzz/corpus/"$name"/* "$dir"/
+  [ -d "tests/fuzz/corpus/$name" ] && cp -n tests/fuzz/corpus/"$name"/* "$dir"/ || true
   [ -d "tests/fuzz/regressions/$name" ] && cp -n tests/fuzz/regressions/"$name"/* "$dir"/ 2>/dev/null || true
   case "$target" in
     fuzz_graph_loader) cp -n graphs/*.yaml graphs/subgraphs/*.yaml "$dir"/ 2>/dev/null || true ;;
