@@ -50,7 +50,7 @@ seed_corpus() {  # TARGET DIR: fills DIR with the target's seeds
   [ -d "tests/fuzz/regressions/$name" ] && cp -n tests/fuzz/regressions/"$name"/* "$dir"/ 2>/dev/null || true
   case "$target" in
     fuzz_graph_loader) cp -n graphs/*.yaml graphs/subgraphs/*.yaml "$dir"/ 2>/dev/null || true ;;
-    fuzz_pts_reader) find "$data_dir/faces" -name '*.pts' 2>/dev/null | sort | head -n 8 | xargs -r cp -n -t "$dir"/ ;;
+    fuzz_pts_reader) find "$data_dir/faces" -name '*.pts' 2>/dev/null | sort | head -n 8 | xargs -r cp -n -t "$dir"/ || true ;;
   esac
 }
 
