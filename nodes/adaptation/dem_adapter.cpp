@@ -59,10 +59,18 @@ face::LandmarkBindings slidingBindings(const face::LandmarkEvaluator& evaluator,
   return bindings;
 }
 
+// The re-fit's options: the adapter's σ, the rest fitting's defaults.
+fitting::FitOptions refitOptions(const AdapterOptions& options) {
+  fitting::FitOptions fit;
+  fit.noiseFraction = options.noiseFraction;
+  fit.noisePixels = options.noisePixels;
+  return fit;
+}
+
 }  // namespace
 
 DemAdapter::DemAdapter(const face::FaceModel& model, Calibration initial, AdapterOptions options)
-    : model_(model), options_(options), calibration_(std::move(initial)) {
+    : model_(model), options_(options), refitter_(model, refitOptions(options)), calibration_(std::move(initial)) {
   if (calibration_.identity.size() == 0) calibration_.identity = Eigen::VectorXd::Zero(model.identityCount());
   if (calibration_.identity.size() != model.identityCount())
     throw std::invalid_argument("the initial identity has " + std::to_string(calibration_.identity.size()) +
@@ -77,7 +85,7 @@ void DemAdapter::addKeyframe(const fitting::Observation& image, const fitting::S
     throw std::invalid_argument("the tracked shape has " + std::to_string(tracked.expression.size()) +
                                 " expression weights, the face model " + std::to_string(model_.expressionCount()));
   const double sigma = options_.noisePixels > 0 ? options_.noisePixels : options_.noiseFraction * faceSize(image.points);
-  keyframes_.push_back({image, tracked, flatten(image.points), sigma * sigma});
+  keyframes_.push_back({image, tracked, tracked, flatten(image.points), sigma * sigma});
   adapt();
 }
 
@@ -92,7 +100,10 @@ std::vector<Eigen::VectorXd> DemAdapter::keyframeVectors() const {
 void DemAdapter::setFocal(double focal) {
   if (!(focal > 0)) throw std::invalid_argument("the focal length must be positive");
   const double scale = focal / calibration_.focal;
-  for (Keyframe& keyframe : keyframes_) keyframe.shape.pose.translation.z() *= scale;
+  for (Keyframe& keyframe : keyframes_) {
+    keyframe.shape.pose.translation.z() *= scale;
+    keyframe.solved.pose.translation.z() *= scale;
+  }
   calibration_.focal = focal;
 }
 
@@ -106,29 +117,20 @@ void DemAdapter::adapt() {
     rebindContours();
     solveJointly();
   }
-  // The keyframes' results in the DDE model's own terms, as fitting::Fitter gives them: the
-  // model's vertex choice for the fitted pose and D = labelled − projected with it.
-  const face::LandmarkEvaluator evaluator(model_, calibration_.identity);
-  for (Keyframe& keyframe : keyframes_) {
-    fitting::ShapeFit& shape = keyframe.shape;
-    const face::Camera camera{calibration_.focal, keyframe.image.principalPoint};
-    const face::Landmarks projected = evaluator.evaluate(shape.expression, shape.pose, camera);
-    shape.bindings = projected.bindings;
-    double total = 0;
-    for (int k = 0; k < face::kLandmarkCount; ++k) {
-      shape.displacement.row(k) = keyframe.image.points.row(k) - projected.image.col(k).transpose();
-      total += shape.displacement.row(k).norm();
-    }
-    shape.meanResidual = total / face::kLandmarkCount;
-  }
+  // Paper §5.2's re-fit of every keyframe's P under the new (u, f), with the fitting
+  // module's priors — those of the shapes the tracker gives — so the selector compares like
+  // with like (measured: with the solve's own, weaker sparsity the vectors differ from
+  // tracked ones by more than the threshold and up to every frame became a keyframe).
+  for (Keyframe& keyframe : keyframes_)
+    keyframe.shape = refitter_.fitShape(keyframe.image, calibration_.identity, calibration_.focal, &keyframe.solved);
   ++calibration_.steps;
 }
 
 void DemAdapter::rebindContours() {
   const face::LandmarkEvaluator evaluator(model_, calibration_.identity);
   for (Keyframe& keyframe : keyframes_)
-    keyframe.shape.bindings = slidingBindings(evaluator, keyframe.shape, {calibration_.focal, keyframe.image.principalPoint},
-                                              keyframe.image.points);
+    keyframe.solved.bindings = slidingBindings(evaluator, keyframe.solved,
+                                               {calibration_.focal, keyframe.image.principalPoint}, keyframe.image.points);
 }
 
 double DemAdapter::keyframeEnergy(const face::LandmarkEvaluator& evaluator, const Keyframe& keyframe,
@@ -156,7 +158,7 @@ void DemAdapter::solveJointly() {
 
   face::LandmarkEvaluator evaluator(model_, calibration_.identity);
   std::vector<fitting::ShapeFit> shapes;
-  for (const Keyframe& keyframe : keyframes_) shapes.push_back(keyframe.shape);
+  for (const Keyframe& keyframe : keyframes_) shapes.push_back(keyframe.solved);
   double focal = calibration_.focal;
   auto totalEnergy = [&](const face::LandmarkEvaluator& at, const std::vector<fitting::ShapeFit>& trial, double f) {
     double energy = priorWeight * at.identity().squaredNorm();
@@ -278,7 +280,7 @@ void DemAdapter::solveJointly() {
   }
   calibration_.identity = evaluator.identity();
   calibration_.focal = focal;
-  for (int l = 0; l < count; ++l) keyframes_[l].shape = std::move(shapes[l]);
+  for (int l = 0; l < count; ++l) keyframes_[l].solved = std::move(shapes[l]);
 }
 
 }  // namespace dde::adaptation

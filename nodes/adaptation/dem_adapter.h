@@ -12,11 +12,13 @@
 //
 //   E = Σ_l [ |s_l − Π_f(R_l·B(u)e_l + t_l)|² + σ_l²(|e_l|² + w_s·Σe_l) ] + σ̄²|u|²,  e ∈ [0,1]
 //
-// over (u, log f) and every keyframe's (ω, t, e) at once — the same energy as
-// fitting::Fitter's, solved jointly with a Schur complement over the keyframes' blocks (cost
-// linear in the keyframes) — in `rounds` rounds that each first re-bind the contour landmarks
-// to the nearest silhouette point (fitting's sliding contour). That joint solve is the
-// re-fit of the keyframes' shapes too. σ is the landmark noise, so σ²|u|² is the N(0, I) prior
+// over (u, log f) and every keyframe's (ω, t, e) at once — fitting::Fitter's energy with a
+// weaker sparsity prior w_s (see AdapterOptions), solved with a Schur complement over the
+// keyframes' blocks (cost linear in the keyframes) — in `rounds` rounds that each first
+// re-bind the contour landmarks to the nearest silhouette point (fitting's sliding contour).
+// Then, as the paper, every keyframe's P is re-fitted under the new (u, f) with
+// fitting::Fitter::fitShape and fitting's own priors, so that the vectors the selector gets
+// back compare with the tracker's. σ is the landmark noise, so σ²|u|² is the N(0, I) prior
 // of ICT's pre-scaled identity modes (as fitting): set it to the tracker's noise.
 //
 // One adaptation step runs each time the selector (keyframe_selector.h, run by the tracker)
@@ -41,13 +43,13 @@ struct AdapterOptions {
   // and the expression priors against the landmark error.
   double noiseFraction = 0.01;  // of the face size
   double noisePixels = 0;       // when > 0, σ in pixels instead (e.g. synthetic noise)
-  // w_s of the expressions' sparsity prior σ²·w_s·Σe (fitting::FitOptions uses 100). Measured
-  // on tests/adaptation's sequence: at 100 the prior's pull on e biases f 5% low (663 px of
-  // 700), at 10 f ends within 1%; at 0 it is as good but the noisy e of 53 weights makes
-  // every frame a new representative one.
+  // w_s of the expressions' sparsity prior σ²·w_s·Σe in the joint solve (fitting::FitOptions
+  // uses 100, and so does the re-fit). Measured on tests/adaptation's sequence: at 100 the
+  // prior's pull on e biases f 5% low (663 px of 700), at 10 f ends within 1-2%.
   double expressionSparsity = 10.0;
   // Contour re-selection + joint solve per step, and when a solve stops. Measured on
-  // tests/adaptation's sequence (f at 400 frames, identity error, ms per step): 2 rounds at
+  // tests/adaptation's sequence before the re-fit was added (the selector then got the
+  // solve's vectors, 39 keyframes; f at 400 frames, identity error, ms per step): 2 rounds at
   // 1e-5: 700.7 px, 0.030 cm, 100 ms; 2 at 1e-4: 697 px, 0.035 cm, 66 ms; 1 at 1e-5: 695 px,
   // 0.038 cm, 71 ms; 2 at 3e-4: 685 px, 0.053 cm, 47 ms.
   int rounds = 2;
@@ -82,7 +84,8 @@ class DemAdapter {
  private:
   struct Keyframe {
     fitting::Observation image;
-    fitting::ShapeFit shape;  // (e, R, t, D) as last solved, as fitting::Fitter gives them
+    fitting::ShapeFit shape;   // P as last re-fitted (fitting::Fitter::fitShape)
+    fitting::ShapeFit solved;  // (e, R, t) of the joint solve, its next start
     Eigen::VectorXd target;   // the landmarks as the Jacobians' 136-vector
     double sigma2 = 0;        // σ² of its landmarks
   };
@@ -94,6 +97,7 @@ class DemAdapter {
 
   const face::FaceModel& model_;
   AdapterOptions options_;
+  fitting::Fitter refitter_;
   Calibration calibration_;
   std::vector<Keyframe> keyframes_;
 };

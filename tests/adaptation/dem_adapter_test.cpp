@@ -6,13 +6,14 @@
 // Measured (2026-12-12, RelWithDebInfo, 2 shared cores; ConvergesOnASyntheticSequence prints
 // it): from f = 910 px (30% off, truth 700) and the mean identity (landmark error 0.37 cm),
 //   frames        100     200     400
-//   f (px)        700.9   701.3   700.7   (0.1% off at 400)
-//   identity, cm  0.038   0.031   0.030   (12x smaller)
-//   keyframes     20      35      39
-// 82-100 ms per adaptation step on this 10-mode test model (dem_adapter_bench: the 75-mode
-// model). Other seeds of the sequence (22, 23): f 682-683 px, identity error 0.53 → 0.03-0.05
-// cm. Before the joint solve (u, then f by a 1D search, then a re-fit, once per step) f
-// reached only 857 px and the identity error grew to 1.0 cm: u absorbed the focal error.
+//   f (px)        683.4   679.5   686.5   (1.9% off at 400)
+//   identity, cm  0.088   0.082   0.035   (10x smaller)
+//   keyframes     8       9       15
+// 71 ms per adaptation step (mean) on this 10-mode test model (dem_adapter_bench: the 75-mode
+// model). Other seeds of the sequence: 22 and 23 end at f 691 and 695 px, identity error
+// 0.53 → 0.023 and 0.044 cm; 24 ends at f 758 px (8% off; identity 0.64 → 0.16 cm). Before
+// the joint solve (u, then f by a 1D search, then a re-fit, once per step) f reached only
+// 857 px and the identity error grew to 1.0 cm: u absorbed the focal error.
 #include <gtest/gtest.h>
 
 #include <algorithm>
