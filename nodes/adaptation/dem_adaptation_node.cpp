@@ -25,7 +25,11 @@ class DemAdaptationNode : public Node {
         .output<Calibrations>("CALIBRATION", "every user's latest calibration (feeds a back edge)")
         .param<std::string>("face_model", "", "the face model file; empty: the one dde model build wrote")
         .param<bool>("search_focal", true, "search the focal length on the first representative frame")
-        .param<std::int64_t>("max_users", 16, "users remembered at once (the oldest is forgotten)");
+        .param<std::int64_t>("max_users", 16, "users remembered at once (the oldest is forgotten)")
+        .param<double>("landmark_noise", 0.03,
+                       "the tracker's landmark noise, as a fraction of the face size (weighs the identity prior; "
+                       "measured on the sample clip: at 0.01 the identity runs away (|u| 38 after 6 keyframes) "
+                       "and the track is lost, at 0.03 it stays tracked)");
   }
 
   void open(const NodeParams& params) override {
@@ -34,6 +38,8 @@ class DemAdaptationNode : public Node {
         face::FaceModel::load(path.empty() ? face::defaultModelPath() : std::filesystem::path(path)));
     searchFocal_ = params.get<bool>("search_focal");
     maxUsers_ = static_cast<std::size_t>(std::max<std::int64_t>(1, params.get<std::int64_t>("max_users")));
+    options_.noiseFraction = params.get<double>("landmark_noise");
+    if (!(options_.noiseFraction > 0)) throw std::runtime_error("landmark_noise must be positive");
   }
 
   void process(ProcessContext& ctx) override {
@@ -46,7 +52,7 @@ class DemAdaptationNode : public Node {
       if (found == users_.end()) {
         if (users_.size() >= maxUsers_) users_.erase(users_.begin());  // the lowest number is the oldest
         found = users_.emplace(sample.user, User{sample.track, std::make_unique<DemAdapter>(
-                                                                   *model_, Calibration{{}, focal_, 0})}).first;
+                                                                   *model_, Calibration{{}, focal_, 0}, options_)}).first;
       }
       User& user = found->second;
       user.track = sample.track;
@@ -81,6 +87,7 @@ class DemAdaptationNode : public Node {
 
   std::unique_ptr<face::FaceModel> model_;
   bool searchFocal_ = true;
+  AdapterOptions options_;
   std::size_t maxUsers_ = 16;
   double focal_ = 0;
   int focalSteps_ = 0;

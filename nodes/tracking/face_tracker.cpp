@@ -74,6 +74,7 @@ std::optional<FaceTracker::Track> FaceTracker::startTrack(const cv::Mat& gray, c
     track.user = lostUsers_.back().user;
     track.calibrationSteps = lostUsers_.back().calibrationSteps;
     track.evaluator = lostUsers_.back().evaluator;
+    track.displacementHistory = std::move(lostUsers_.back().displacementHistory);
     lostUsers_.pop_back();
   } else {
     track.user = nextUser_++;
@@ -212,7 +213,8 @@ FaceTracker::Result FaceTracker::track(const cv::Mat& gray, std::int64_t frame, 
   std::vector<Track> kept;
   for (std::size_t i = 0; i < tracks_.size(); ++i) {
     if (tracks_[i].lost) {
-      lostUsers_.push_back({tracks_[i].user, tracks_[i].calibrationSteps, tracks_[i].evaluator});
+      lostUsers_.push_back({tracks_[i].user, tracks_[i].calibrationSteps, tracks_[i].evaluator,
+                            std::move(tracks_[i].displacementHistory)});
       if (static_cast<int>(lostUsers_.size()) > options_.maxFaces) lostUsers_.erase(lostUsers_.begin());
       continue;
     }

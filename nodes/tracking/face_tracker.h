@@ -23,9 +23,12 @@
 // - A new user on a track (someone else sat down while tracking continued, Fig. 8) shows as a
 //   spike in the displacements: the identity of the previous user no longer fits, so the mean
 //   |D| jumps well above its recent median and stays there. The track then gets a new user
-//   number and the mean identity; adaptation starts over for it. A track that starts after
-//   one was lost takes over the lost track's user and identity (most often the same person
-//   turned away for a moment; if not, the spike test notices).
+//   number and the mean identity; adaptation starts over for it. (Measured on the first clip
+//   followed by the second, with the 2D landmark source and adaptation: the mean |D| was
+//   0.05-0.07 IOD for the first person and 0.04-0.05 for the second under the first one's
+//   identity — the 2D regressor's noise hides the identity mismatch — so the test does not
+//   fire there.) A track that starts after one was lost takes over the lost track's user,
+//   identity and |D| history (most often the same person turned away for a moment).
 #pragma once
 
 #include <cstdint>
@@ -128,6 +131,7 @@ class FaceTracker {
     std::uint64_t user;
     int calibrationSteps;
     std::shared_ptr<const face::LandmarkEvaluator> evaluator;
+    std::deque<double> displacementHistory;  // so the spike test still knows the old user
   };
   std::vector<LostUser> lostUsers_;  // most recent last
   int nextTrackId_ = 0;

@@ -9,3 +9,5 @@ dde_test(tracking_test SOURCES video_graph_test.cpp
 dde_test(multi_user_test SOURCES multi_user_test.cpp
   MODULES dde_core dde_capture dde_tracking dde_adaptation dde_recording dde_visualization
   LINK dde_framework yaml-cpp ${OpenCV_LIBS} LABELS tsan TIMEOUT 600)
+dde_benchmark(tracking_bench SOURCES tracking_bench.cpp
+  MODULES dde_core dde_capture dde_tracking dde_adaptation dde_recording LINK dde_framework)
