@@ -1,6 +1,7 @@
 // Per-face time of the 2D landmark regressor (models/cpr2d.bin, or $DDE_CPR2D_MODEL) on
-// validation faces with the landmark box, for 1 and the model's default number of guesses.
-// Reports p50/p99 of single predictions as counters (microseconds).
+// validation faces with the landmark box, for 1 and the model's default number of guesses,
+// and of one frame's DDE regression (models/dde.bin, all K guesses on one core, from a shape
+// vector fitted to the labelled landmarks). Reports p50/p99 as counters (microseconds).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -12,6 +13,8 @@
 
 #include "framework/paths.h"
 #include "nodes/dataset/dataset.h"
+#include "nodes/fitting/fitting.h"
+#include "nodes/regression/dde_regressor.h"
 #include "nodes/regression/landmark_model_2d.h"
 
 namespace {
@@ -54,6 +57,62 @@ void predictFace(benchmark::State& state) {
   state.counters["p99_us"] = micros[std::min(micros.size() - 1, micros.size() * 99 / 100)];
 }
 BENCHMARK(predictFace)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
+
+struct DdeFixture {
+  face::FaceModel faceModel;
+  regression::DdeModel model;
+  std::shared_ptr<const face::LandmarkEvaluator> user;
+  struct Frame {
+    cv::Mat gray;
+    face::Camera camera;
+    tracking::ShapeVector previous;
+  };
+  std::vector<Frame> frames;
+};
+
+const DdeFixture& ddeFixture() {
+  static const DdeFixture f = [] {
+    DdeFixture fx{face::FaceModel::load(face::defaultModelPath()), {}, {}, {}};
+    fx.model = regression::DdeModel::load(DDE_SOURCE_DIR "/models/dde.bin", &fx.faceModel);
+    fx.user = std::make_shared<face::LandmarkEvaluator>(fx.faceModel, Eigen::VectorXd::Zero(fx.faceModel.identityCount()));
+    const fitting::Fitter fitter(fx.faceModel);
+    auto faces = dataset::select(dataset::loadFolder(dataDir() / "faces").faces, dataset::Split::Validation);
+    faces.resize(std::min<std::size_t>(faces.size(), 20));
+    for (const auto& face : faces) {
+      DdeFixture::Frame frame;
+      frame.gray = cv::imread(face.image.string(), cv::IMREAD_GRAYSCALE);
+      const cv::Rect2d box = regression::boundingBox(face.points);
+      frame.camera = {10 * std::max(box.width, box.height), {0.5 * (frame.gray.cols - 1), 0.5 * (frame.gray.rows - 1)}};
+      const auto fit = fitter.fitShape({face.points, frame.camera.principalPoint}, fx.user->identity(), frame.camera.focal);
+      frame.previous = {fit.expression, fit.pose, fit.displacement.transpose()};
+      fx.frames.push_back(frame);
+    }
+    return fx;
+  }();
+  return f;
+}
+
+void regressDdeFrame(benchmark::State& state) {
+  const auto& f = ddeFixture();
+  std::vector<double> micros;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& frame = f.frames[i++ % f.frames.size()];
+    const auto begin = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(f.model.regress(frame.gray, frame.previous, f.user, frame.camera, -1, -1, false));
+    micros.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin).count());
+  }
+  std::sort(micros.begin(), micros.end());
+  state.counters["guesses"] = f.model.defaultGuesses;
+  state.counters["p50_us"] = micros[micros.size() / 2];
+  state.counters["p99_us"] = micros[std::min(micros.size() - 1, micros.size() * 99 / 100)];
+}
+BENCHMARK(regressDdeFrame)->Unit(benchmark::kMicrosecond);
+
+void loadDdeModel(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(regression::DdeModel::load(DDE_SOURCE_DIR "/models/dde.bin"));
+}
+BENCHMARK(loadDdeModel)->Unit(benchmark::kMillisecond);
 
 void loadModel(benchmark::State& state) {
   const char* chosen = std::getenv("DDE_CPR2D_MODEL");
