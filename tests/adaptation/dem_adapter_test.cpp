@@ -1,19 +1,22 @@
 // DEM adaptation on synthetic sequences: landmarks made by the face model from a known
 // identity and focal length over a sequence of poses and expressions, with 0.5 px noise;
 // "tracking" is a fit of each frame's shape vector under the adapter's current calibration,
-// the selector picks the representative frames and each one runs an adaptation step.
+// started from the previous frame's, the selector picks the representative frames and each
+// one runs an adaptation step.
 //
 // Measured (2026-12-12, RelWithDebInfo, 2 shared cores; ConvergesOnASyntheticSequence prints
 // it): from f = 910 px (30% off, truth 700) and the mean identity (landmark error 0.37 cm),
 //   frames        100     200     400
-//   f (px)        683.4   679.5   686.5   (1.9% off at 400)
-//   identity, cm  0.088   0.082   0.035   (10x smaller)
+//   f (px)        691.2   692.4   690.3   (1.4% off at 400)
+//   identity, cm  0.106   0.094   0.058   (6.3x smaller)
 //   keyframes     8       9       15
-// 71 ms per adaptation step (mean) on this 10-mode test model (dem_adapter_bench: the 75-mode
-// model). Other seeds of the sequence: 22 and 23 end at f 691 and 695 px, identity error
-// 0.53 → 0.023 and 0.044 cm; 24 ends at f 758 px (8% off; identity 0.64 → 0.16 cm). Before
-// the joint solve (u, then f by a 1D search, then a re-fit, once per step) f reached only
-// 857 px and the identity error grew to 1.0 cm: u absorbed the focal error.
+// 73 ms per adaptation step (mean; longest 126 ms) on this 10-mode test model
+// (dem_adapter_bench: the 75-mode model); the test takes 3 s, 65 s under ASan at -O2.
+// Other seeds of the sequence (makeSequence's): 22, 23, 25 end at f 687, 703, 676 px and
+// identity errors 0.53 → 0.021, 0.52 → 0.037, 0.46 → 0.083 cm; 24 does not converge (f 796
+// px, identity 0.64 → 0.14 cm). Before the joint solve (u, then f by a 1D search, then a
+// re-fit, once per step) f reached only 857 px and the identity error grew to 1.0 cm: u
+// absorbed the focal error.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -21,6 +24,7 @@
 #include <cmath>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <random>
 
 #include "nodes/adaptation/dem_adapter.h"
@@ -52,9 +56,15 @@ std::vector<double> adaptAlong(const Sequence& sequence, DemAdapter& adapter, co
                                Observe observe) {
   KeyframeSelector selector;
   std::vector<double> stepSeconds;
+  std::optional<fitting::ShapeFit> previous;  // the tracker starts from the last frame's shape
+  double previousFocal = 0;
   for (int t = 0; t < static_cast<int>(sequence.frames.size()); ++t) {
     const fitting::Observation& frame = sequence.frames[t];
-    const fitting::ShapeFit shape = tracker.fitShape(frame, adapter.calibration().identity, adapter.calibration().focal);
+    if (previous) previous->pose.translation.z() *= adapter.calibration().focal / previousFocal;  // same image size
+    const fitting::ShapeFit shape = tracker.fitShape(frame, adapter.calibration().identity, adapter.calibration().focal,
+                                                     previous ? &*previous : nullptr);
+    previous = shape;
+    previousFocal = adapter.calibration().focal;
     if (selector.consider(KeyframeSelector::expressionRotationVector(shape.pose.rotation, shape.expression))) {
       const auto begin = std::chrono::steady_clock::now();
       adapter.addKeyframe(frame, shape);
