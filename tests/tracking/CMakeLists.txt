@@ -11,3 +11,6 @@ dde_test(multi_user_test SOURCES multi_user_test.cpp
   LINK dde_framework yaml-cpp ${OpenCV_LIBS} LABELS tsan TIMEOUT 600)
 dde_benchmark(tracking_bench SOURCES tracking_bench.cpp
   MODULES dde_core dde_capture dde_tracking dde_adaptation dde_recording LINK dde_framework)
+dde_test(recorded_outputs_test SOURCES recorded_outputs_test.cpp
+  MODULES dde_core dde_capture dde_tracking dde_adaptation dde_recording dde_output dde_visualization
+  LINK dde_framework yaml-cpp ${OpenCV_LIBS} TIMEOUT 300)
