@@ -16,6 +16,9 @@
 // weaker sparsity prior w_s (see AdapterOptions), solved with a Schur complement over the
 // keyframes' blocks (cost linear in the keyframes) — in `rounds` rounds that each first
 // re-bind the contour landmarks to the nearest silhouette point (fitting's sliding contour).
+// Each translation is solved for as (t_x/t_z, t_y/t_z, log(t_z/f)), which makes the valley a
+// straight line (measured before the re-fit was added: f ended 0.1% off, with t solved for
+// directly 0.5-4.5% off depending on the stopping rule).
 // Then, as the paper, every keyframe's P is re-fitted under the new (u, f) with
 // fitting::Fitter::fitShape and fitting's own priors, so that the vectors the selector gets
 // back compare with the tracker's. σ is the landmark noise, so σ²|u|² is the N(0, I) prior
@@ -53,7 +56,10 @@ struct AdapterOptions {
   // 1e-5: 700.7 px, 0.030 cm, 100 ms; 2 at 1e-4: 697 px, 0.035 cm, 66 ms; 1 at 1e-5: 695 px,
   // 0.038 cm, 71 ms; 2 at 3e-4: 685 px, 0.053 cm, 47 ms.
   int rounds = 2;
-  int iterations = 30;              // Levenberg-Marquardt steps per round at most
+  // Levenberg-Marquardt steps per round at most. Measured: on the 75-mode model the solve
+  // rarely meets the tolerance and 30 cost 2.2 s per step with 60 keyframes; on the test
+  // sequence 8, 12, 20 and 30 end within 1% of each other in f.
+  int iterations = 12;
   double relativeTolerance = 1e-5;  // a round ends when a step lowers the energy by less
 };
 

@@ -7,11 +7,11 @@
 // Measured (2026-12-12, RelWithDebInfo, 2 shared cores; ConvergesOnASyntheticSequence prints
 // it): from f = 910 px (30% off, truth 700) and the mean identity (landmark error 0.37 cm),
 //   frames        100     200     400
-//   f (px)        691.2   692.4   690.3   (1.4% off at 400)
-//   identity, cm  0.106   0.094   0.058   (6.3x smaller)
-//   keyframes     8       9       15
-// 73 ms per adaptation step (mean; longest 126 ms) on this 10-mode test model
-// (dem_adapter_bench: the 75-mode model); the test takes 3 s, 65 s under ASan at -O2.
+//   f (px)        680.3   680.7   692.1   (1.1% off at 400)
+//   identity, cm  0.106   0.080   0.039   (9x smaller)
+//   keyframes     8       10      16
+// 86 ms per adaptation step (mean; longest 210 ms) on this 10-mode test model
+// (dem_adapter_bench: the 75-mode model); the test takes 3.5 s, 40 s under ASan+UBSan at -O2.
 // Other seeds of the sequence (makeSequence's): 22, 23, 25 end at f 687, 703, 676 px and
 // identity errors 0.53 → 0.021, 0.52 → 0.037, 0.46 → 0.083 cm; 24 does not converge (f 796
 // px, identity 0.64 → 0.14 cm). Before the joint solve (u, then f by a 1D search, then a
