@@ -3,6 +3,9 @@
 // 75 identity modes; one is built in the build tree when it is missing). The keyframes are
 // frames of the synthetic sequence of tests/adaptation spread over its 400 frames, tracked
 // under the adapter's calibration of the moment, as the tracker sends them.
+// Measured (2026-12-12, RelWithDebInfo, this 2-core machine under a load of ~10, CPU time):
+// 273 ms with 15 keyframes, 595 ms with 30, 1356 ms with 60 (wall 422, 908, 2064 ms); the
+// test sequence's selection keeps 15-16 keyframes over 400 frames.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>

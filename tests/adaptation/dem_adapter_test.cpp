@@ -12,11 +12,11 @@
 //   keyframes     8       10      16
 // 86 ms per adaptation step (mean; longest 210 ms) on this 10-mode test model
 // (dem_adapter_bench: the 75-mode model); the test takes 3.5 s, 40 s under ASan+UBSan at -O2.
-// Other seeds of the sequence (makeSequence's): 22, 23, 25 end at f 687, 703, 676 px and
-// identity errors 0.53 → 0.021, 0.52 → 0.037, 0.46 → 0.083 cm; 24 does not converge (f 796
-// px, identity 0.64 → 0.14 cm). Before the joint solve (u, then f by a 1D search, then a
-// re-fit, once per step) f reached only 857 px and the identity error grew to 1.0 cm: u
-// absorbed the focal error.
+// Other seeds of the sequence (makeSequence's): 22, 23, 25, 26 end at f 687, 703, 674, 677
+// px and identity errors 0.53 → 0.020, 0.52 → 0.037, 0.46 → 0.097, 0.57 → 0.095 cm (f tends
+// to end 2-4% low); 24 does not converge (f 812 px, identity 0.64 → 0.20 cm, 31 keyframes).
+// Before the joint solve (u, then f by a 1D search, then a re-fit, once per step) f reached
+// only 857 px and the identity error grew to 1.0 cm: u absorbed the focal error.
 #include <gtest/gtest.h>
 
 #include <algorithm>
