@@ -42,6 +42,16 @@ cmake -S . -B "$build_dir" -G Ninja -DDDE_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYP
   "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -g -DNDEBUG" "-DCMAKE_CXX_FLAGS=-fsanitize=thread -fno-omit-frame-pointer" \
   -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread >/dev/null
 cmake --build "$build_dir" -j "$jobs" --target "${programs[@]}"
+# Tracking tests read the face model from their build tree: the normal build's (tools/setup.sh
+# makes build/face_model.ddem, and test.sh runs it first), else one built here.
+if [ ! -f "$build_dir/face_model.ddem" ]; then
+  if [ -f build/face_model.ddem ]; then
+    cp build/face_model.ddem "$build_dir/face_model.ddem"
+  else
+    cmake --build "$build_dir" -j "$jobs" --target dde
+    "$build_dir/dde" model build --out "$build_dir/face_model.ddem"
+  fi
+fi
 
 # Debian's oneTBB is not built with TSan, so some of its internal hand-overs still look like
 # races after framework/runtime.cpp's annotations and tests/reliability/tsan.supp. Reports go to
