@@ -291,7 +291,12 @@ TEST(Runtime, RequestStopEndsAnEndlessRunCleanly) {
                               "  - source.OUT -> slow.IN\n");
   const GraphSpec graph = mustLoad(file);
   GraphRunner runner(graph);
+  // Stop once frames flow (a fixed delay can pass before a cold start under ThreadSanitizer
+  // has produced the first frame).
+  std::atomic<int> seen{0};
+  runner.observeInput("sink", "IN", [&](const Packet& packet) { seen += packet.empty() ? 0 : 1; });
   std::thread stopper([&] {
+    while (seen.load() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     runner.requestStop();
   });
