@@ -28,7 +28,8 @@ std::filesystem::path tempFile(const std::string& name) {
   return std::filesystem::temp_directory_path() / ("dde_cli_" + std::to_string(::getpid()) + "_" + name);
 }
 
-// Runs build/dde with ARGS; when INTERRUPT_AFTER_MS > 0, sends SIGINT after that long.
+// Runs build/dde with ARGS; when INTERRUPT_AFTER_MS > 0, sends SIGINT that long after the run
+// printed its first line.
 Outcome dde(const std::vector<std::string>& args, int interruptAfterMs = 0) {
   const auto outFile = tempFile("out"), errFile = tempFile("err");
   const pid_t pid = ::fork();
@@ -47,6 +48,15 @@ Outcome dde(const std::vector<std::string>& args, int interruptAfterMs = 0) {
     ::_exit(127);
   }
   if (interruptAfterMs > 0) {
+    // Interrupt only once the run is under way (its first output line: a loaded machine or a
+    // sanitizer build can take longer than the delay just to start the program).
+    const auto printed = [&] {
+      std::error_code missing;  // the child may not have created the file yet
+      const auto size = std::filesystem::file_size(outFile, missing);
+      return !missing && size > 0;
+    };
+    for (int waited = 0; waited < 30000 && !printed(); waited += 20)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     std::this_thread::sleep_for(std::chrono::milliseconds(interruptAfterMs));
     ::kill(pid, SIGINT);
   }
