@@ -58,10 +58,8 @@ def fnv1a64(data):
 write("landmark_model", "tiny_payload", b"\x01" + p)
 write("landmark_model", "tiny_file", b"\x00" + b"DDECPR2D" + struct.pack("<IQQ", 1, len(p), fnv1a64(p)) + p)
 
-# .pts: the iBUG form with header and braces, and the bare form.
-points = "".join("%.3f %.3f\n" % (10 + k, 20 + k / 2) for k in range(68))
-write("pts_reader", "ibug.pts", "version: 1\nn_points: 68\n{\n" + points + "}\n")
-write("pts_reader", "bare.pts", points)
+# .pts: no committed seeds (they would look like the data set's files); tools/fuzz.sh takes
+# a few .pts files from the data folder at run time.
 
 # Pixel formats: byte 0 format, width, height, extra stride bytes (u16 each), the buffer.
 yuyv = bytes([0]) + struct.pack("<HHH", 4, 2, 0) + bytes(range(16))
