@@ -25,10 +25,10 @@ cv::Mat yuyvToBgr(const std::uint8_t* data, std::size_t bytes, int width, int he
     throw PixelFormatError("YUYV line stride " + std::to_string(bytesPerLine) +
                            " is shorter than a line of " + std::to_string(lineBytes) + " bytes");
   // Overflow-safe: a huge stride must not wrap `needed` round to a small number.
-  if (height > 1 && bytesPerLine > (bytes - std::min(bytes, lineBytes)) / static_cast<std::size_t>(height - 1))
-    throw PixelFormatError("YUYV buffer holds " + std::to_string(bytes) + " bytes, too few for " +
-                           std::to_string(height) + " lines of stride " + std::to_string(bytesPerLine));
-  const std::size_t needed = bytesPerLine * (height - 1) + lineBytes;
+  const std::size_t rows = static_cast<std::size_t>(height - 1);
+  const std::size_t needed = rows > 0 && bytesPerLine > (SIZE_MAX - lineBytes) / rows
+                                 ? SIZE_MAX
+                                 : bytesPerLine * rows + lineBytes;
   if (data == nullptr || bytes < needed)
     throw PixelFormatError("YUYV buffer holds " + std::to_string(bytes) + " bytes, a " +
                            std::to_string(width) + "x" + std::to_string(height) +
