@@ -25,6 +25,10 @@ class DemAdaptationNode : public Node {
         .output<Calibrations>("CALIBRATION", "every user's latest calibration (feeds a back edge)")
         .param<std::string>("face_model", "", "the face model file; empty: the one dde model build wrote")
         .param<bool>("search_focal", true, "search the focal length on the first representative frame")
+        .param<double>("focal_prior", 0,
+                       "centre of the focal-length prior in pixels; 0: the image width (a ~53 degree horizontal "
+                       "field of view, a common webcam); negative: no prior")
+        .param<double>("focal_spread", 0.3, "the prior's standard deviation of log f (0.3: a factor 1.35)")
         .param<std::int64_t>("max_users", 16, "users remembered at once (the oldest is forgotten)")
         .param<double>("landmark_noise", 0.03,
                        "the tracker's landmark noise, as a fraction of the face size (weighs the identity prior; "
@@ -40,6 +44,9 @@ class DemAdaptationNode : public Node {
     maxUsers_ = static_cast<std::size_t>(std::max<std::int64_t>(1, params.get<std::int64_t>("max_users")));
     options_.noiseFraction = params.get<double>("landmark_noise");
     if (!(options_.noiseFraction > 0)) throw std::runtime_error("landmark_noise must be positive");
+    focalPrior_ = params.get<double>("focal_prior");
+    options_.focalSpread = params.get<double>("focal_spread");
+    if (!(options_.focalSpread > 0)) throw std::runtime_error("focal_spread must be positive");
   }
 
   void process(ProcessContext& ctx) override {
@@ -77,6 +84,8 @@ class DemAdaptationNode : public Node {
 
   void initialiseFocal(const KeyframeSample& sample) {
     focal_ = sample.focal;
+    const double imageWidth = 2 * sample.image.principalPoint.x() + 1;
+    options_.focalPrior = focalPrior_ > 0 ? focalPrior_ : focalPrior_ == 0 ? imageWidth : 0;
     if (!searchFocal_) return;
     const fitting::Fitter fitter(*model_);
     const fitting::Fit fit = fitter.fit(sample.image);
@@ -87,6 +96,7 @@ class DemAdaptationNode : public Node {
 
   std::unique_ptr<face::FaceModel> model_;
   bool searchFocal_ = true;
+  double focalPrior_ = 0;  // the parameter; options_.focalPrior is set from it on the first frame
   AdapterOptions options_;
   std::size_t maxUsers_ = 16;
   double focal_ = 0;

@@ -78,6 +78,8 @@ DemAdapter::DemAdapter(const face::FaceModel& model, Calibration initial, Adapte
   if (!(calibration_.focal > 0)) throw std::invalid_argument("the initial focal length must be positive");
   if (options_.rounds < 1 || options_.iterations < 1)
     throw std::invalid_argument("adaptation needs at least one round and one iteration per step");
+  if (options_.focalPrior < 0 || !(options_.focalSpread > 0))
+    throw std::invalid_argument("the focal-length prior needs a focal length >= 0 and a positive spread");
 }
 
 void DemAdapter::addKeyframe(const fitting::Observation& image, const fitting::ShapeFit& tracked) {
@@ -143,7 +145,7 @@ double DemAdapter::keyframeEnergy(const face::LandmarkEvaluator& evaluator, cons
 
 // Levenberg-Marquardt on all unknowns at once — the shared (u, log f) and every keyframe's
 // (ω, t, e) — minimising
-//   Σ_l [ |s_l − Π_f(R_l·B(u)e_l + t_l)|² + σ_l²(|e_l|² + w_s·Σe_l) ] + σ̄²|u|²
+//   Σ_l [ |s_l − Π_f(R_l·B(u)e_l + t_l)|² + σ_l²(|e_l|² + w_s·Σe_l) ] + σ̄²|u|² [+ the focal prior]
 // with the contour vertices frozen. The keyframes' blocks meet only through the shared
 // unknowns, so each step eliminates them (Schur complement) and costs linearly in the
 // keyframes. e ∈ [0,1]: a weight at a bound that the gradient pushes outwards is held there
@@ -160,8 +162,12 @@ void DemAdapter::solveJointly() {
   std::vector<fitting::ShapeFit> shapes;
   for (const Keyframe& keyframe : keyframes_) shapes.push_back(keyframe.solved);
   double focal = calibration_.focal;
+  // The focal prior's weight per (log f)², and how far log f is from its centre.
+  const double focalWeight =
+      options_.focalPrior > 0 ? count * priorWeight / (options_.focalSpread * options_.focalSpread) : 0;
+  auto focalOffset = [&](double f) { return options_.focalPrior > 0 ? std::log(f / options_.focalPrior) : 0.0; };
   auto totalEnergy = [&](const face::LandmarkEvaluator& at, const std::vector<fitting::ShapeFit>& trial, double f) {
-    double energy = priorWeight * at.identity().squaredNorm();
+    double energy = priorWeight * at.identity().squaredNorm() + focalWeight * focalOffset(f) * focalOffset(f);
     for (int l = 0; l < count; ++l) energy += keyframeEnergy(at, keyframes_[l], trial[l], f);
     return energy;
   };
@@ -181,6 +187,8 @@ void DemAdapter::solveJointly() {
     Eigen::VectorXd sharedG = Eigen::VectorXd::Zero(shared);
     sharedH.topLeftCorner(identities, identities).diagonal().array() += priorWeight;
     sharedG.head(identities) -= priorWeight * evaluator.identity();
+    sharedH(identities, identities) += focalWeight;
+    sharedG[identities] -= focalWeight * focalOffset(focal);
     for (int l = 0; l < count; ++l) {
       const Keyframe& keyframe = keyframes_[l];
       const fitting::ShapeFit& shape = shapes[l];

@@ -10,7 +10,7 @@
 // f trade against each other along a long, flat valley that alternating blocks crawl along.
 // So each step solves them together: Levenberg-Marquardt on
 //
-//   E = Σ_l [ |s_l − Π_f(R_l·B(u)e_l + t_l)|² + σ_l²(|e_l|² + w_s·Σe_l) ] + σ̄²|u|²,  e ∈ [0,1]
+//   E = Σ_l [ |s_l − Π_f(R_l·B(u)e_l + t_l)|² + σ_l²(|e_l|² + w_s·Σe_l) ] + σ̄²|u|² [+ focal prior],  e ∈ [0,1]
 //
 // over (u, log f) and every keyframe's (ω, t, e) at once — fitting::Fitter's energy with a
 // weaker sparsity prior w_s (see AdapterOptions), solved with a Schur complement over the
@@ -61,6 +61,14 @@ struct AdapterOptions {
   // sequence 8, 12, 20 and 30 end within 1% of each other in f.
   int iterations = 12;
   double relativeTolerance = 1e-5;  // a round ends when a step lowers the energy by less
+  // A prior on the focal length, Σ_l σ_l²·((log f − log focalPrior) / focalSpread)², off
+  // while focalPrior is 0. The perspective cue is a few pixels, and real landmarks' errors
+  // are not independent noise: the model's mismatch pulls f the same way in every keyframe,
+  // so the prior counts once per keyframe and does not fade as they accumulate. Measured on
+  // the sample clips (400 px wide, centre 400 px): f stays at 380-575 px; without a prior it
+  // wandered to 36,000 px (weak perspective) and back to 1,058 px on cap12, 24,637 on cap13.
+  double focalPrior = 0;     // pixels
+  double focalSpread = 0.3;  // standard deviation of log f
 };
 
 class DemAdapter {
