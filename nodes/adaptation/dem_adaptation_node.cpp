@@ -3,7 +3,8 @@
 // step for its user and the node emits every user's latest calibration, which reaches the
 // tracker over a back edge. The focal length is shared by all users of one camera: the first
 // frame of all first searches it (paper §5 "Initialization", the fitting module's search),
-// and each step's result becomes every user's.
+// each step's result becomes every user's, and a webcam prior (focal_prior, focal_spread;
+// DemAdapter's AdapterOptions) keeps it from running off to weak perspective.
 //   YAML: - {name: adapt, type: DemAdaptation, async: true}
 //         edges: track.KEYFRAMES -> adapt.KEYFRAMES; back: adapt.CALIBRATION -> track.CALIBRATION
 #include <map>
