@@ -150,7 +150,8 @@ class FaceModel {
   std::vector<int> landmarkSlotVertices_;
   std::vector<int> slotOfVertex_;
   Eigen::MatrixXd slotIdentityDeltas_;    // 3C x N
-  Eigen::MatrixXd slotExpressionDeltas_;  // 3C x 53
+  // Row-major: a vertex's three rows are contiguous (vertexPosition reads them per landmark).
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> slotExpressionDeltas_;  // 3C x 53
   Eigen::Matrix3Xd slotNeutralNormals_;
   Eigen::MatrixXd slotIdentityNormalDeltas_;
   // Per slot 6 rows (position xyz, raw normal xyz), one column per expression, in single

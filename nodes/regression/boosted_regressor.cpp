@@ -1,15 +1,68 @@
 #include "nodes/regression/boosted_regressor.h"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
+
+#include <tbb/parallel_for.h>
 
 namespace dde::regression {
 
 Eigen::VectorXf Stage::coefficients(const float* intensities) const {
-  Eigen::VectorXf sum = Eigen::VectorXf::Zero(outputs.cols());
+  const Eigen::Index width = outputs.cols();
   const int binCount = bins();
+  Eigen::VectorXf sum = Eigen::VectorXf::Zero(width);
+  float* total = sum.data();
+  if (codes_.empty()) {
+    for (std::size_t f = 0; f < ferns.size(); ++f) {
+      const float* row = outputs.data() + (static_cast<Eigen::Index>(f) * binCount + ferns[f].bin(intensities)) * width;
+      for (Eigen::Index c = 0; c < width; ++c) total[c] += row[c];
+    }
+    return sum;
+  }
+  // All bins first, then the rows with a prefetch a few ferns ahead: the time goes into
+  // waiting for rows (one random row of each fern's table), not into adding them.
+  constexpr std::size_t kAhead = 8;
+  thread_local std::vector<const std::int16_t*> rows;
+  rows.resize(ferns.size());
   for (std::size_t f = 0; f < ferns.size(); ++f)
-    sum += outputs.row(static_cast<Eigen::Index>(f) * binCount + ferns[f].bin(intensities)).transpose();
+    rows[f] = codes_.data() + (static_cast<Eigen::Index>(f) * binCount + ferns[f].bin(intensities)) * width;
+  for (std::size_t f = 0; f < std::min(kAhead, ferns.size()); ++f) __builtin_prefetch(rows[f]);
+  for (std::size_t f = 0; f < ferns.size(); ++f) {
+    if (f + kAhead < ferns.size()) {
+      __builtin_prefetch(rows[f + kAhead]);
+      __builtin_prefetch(rows[f + kAhead] + width - 1);  // a row may straddle two cache lines
+    }
+    const std::int16_t* code = rows[f];
+    const float scale = codeScales_[f];
+    for (Eigen::Index c = 0; c < width; ++c) total[c] += scale * static_cast<float>(code[c]);
+  }
   return sum;
+}
+
+namespace {
+// The scale quantiseFernOutputs used for one fern's rows.
+float fernScale(const Eigen::Ref<const OutputRows>& rows, OutputCoding coding) {
+  const float peak = rows.cwiseAbs().maxCoeff();
+  return peak > 0 ? peak / (coding == OutputCoding::Int16 ? 32767.0f : 127.0f) : 1.0f;
+}
+}  // namespace
+
+void Stage::pack(OutputCoding coding) {
+  codes_.clear();
+  codeScales_.clear();
+  if (coding == OutputCoding::Float32 || outputs.size() == 0) return;
+  const int binCount = bins();
+  codes_.resize(static_cast<std::size_t>(outputs.size()));
+  codeScales_.resize(ferns.size());
+  for (std::size_t f = 0; f < ferns.size(); ++f) {
+    const auto rows = outputs.middleRows(static_cast<Eigen::Index>(f) * binCount, binCount);
+    const float scale = codeScales_[f] = fernScale(rows, coding);
+    std::int16_t* code = codes_.data() + static_cast<Eigen::Index>(f) * binCount * outputs.cols();
+    for (Eigen::Index r = 0; r < rows.rows(); ++r)
+      for (Eigen::Index c = 0; c < rows.cols(); ++c)
+        *code++ = static_cast<std::int16_t>(std::lround(rows(r, c) / scale));
+  }
 }
 
 Eigen::VectorXd Stage::apply(const cv::Mat& gray, const ShapePlacement& placement,
@@ -22,31 +75,40 @@ Eigen::VectorXd Stage::apply(const cv::Mat& gray, const ShapePlacement& placemen
 
 Eigen::VectorXd BoostedRegressor::apply(const cv::Mat& gray, const ShapePlacement& placement,
                                         Eigen::VectorXd estimate, int stageCount) const {
-  std::vector<float> scratch;
-  const std::size_t count = stageCount < 0 ? stages.size() : static_cast<std::size_t>(stageCount);
-  for (std::size_t s = 0; s < count && s < stages.size(); ++s)
-    estimate = stages[s].apply(gray, placement, estimate, scratch);
-  return estimate;
+  return applyAll(gray, {&placement}, {std::move(estimate)}, stageCount).front();
+}
+
+std::vector<Eigen::VectorXd> BoostedRegressor::applyAll(const cv::Mat& gray,
+                                                        const std::vector<const ShapePlacement*>& placements,
+                                                        std::vector<Eigen::VectorXd> estimates, int stageCount,
+                                                        bool parallel) const {
+  if (placements.size() != estimates.size()) throw std::invalid_argument("one placement per estimate");
+  const std::size_t count = stageCount < 0 ? stages.size() : std::min(stages.size(), static_cast<std::size_t>(stageCount));
+  std::vector<std::vector<float>> scratch(estimates.size());
+  for (std::size_t s = 0; s < count; ++s) {
+    auto run = [&](std::size_t i) { estimates[i] = stages[s].apply(gray, *placements[i], estimates[i], scratch[i]); };
+    if (parallel && estimates.size() > 1)
+      tbb::parallel_for(std::size_t{0}, estimates.size(), run);
+    else
+      for (std::size_t i = 0; i < estimates.size(); ++i) run(i);
+  }
+  return estimates;
 }
 
 void quantiseFernOutputs(Eigen::Ref<OutputRows> rows, OutputCoding coding) {
   if (coding == OutputCoding::Float32) return;
-  const float levels = coding == OutputCoding::Int16 ? 32767.0f : 127.0f;
-  const float peak = rows.cwiseAbs().maxCoeff();
-  if (peak == 0.0f) return;
-  const float scale = peak / levels;
+  const float scale = fernScale(rows, coding);
   rows = ((rows / scale).array().round() * scale).matrix();
 }
 
 namespace {
 
 template <class Code>
-void writeCoded(BinaryWriter& out, const OutputRows& outputs, int ferns, int bins, float levels) {
+void writeCoded(BinaryWriter& out, const OutputRows& outputs, int ferns, int bins, OutputCoding coding) {
   const int width = static_cast<int>(outputs.cols());
   for (int f = 0; f < ferns; ++f) {
     const auto rows = outputs.middleRows(static_cast<Eigen::Index>(f) * bins, bins);
-    const float peak = rows.cwiseAbs().maxCoeff();
-    const float scale = peak > 0 ? peak / levels : 1.0f;
+    const float scale = fernScale(rows, coding);
     out.put(scale);
     for (int b = 0; b < bins; ++b)
       for (int c = 0; c < width; ++c) out.put(static_cast<Code>(std::lround(rows(b, c) / scale)));
@@ -105,8 +167,8 @@ void BoostedRegressor::save(BinaryWriter& out) const {
         for (Eigen::Index r = 0; r < stage.outputs.rows(); ++r)
           for (Eigen::Index c = 0; c < stage.outputs.cols(); ++c) out.put(stage.outputs(r, c));
         break;
-      case OutputCoding::Int16: writeCoded<std::int16_t>(out, stage.outputs, ferns, stage.bins(), 32767.0f); break;
-      case OutputCoding::Int8: writeCoded<std::int8_t>(out, stage.outputs, ferns, stage.bins(), 127.0f); break;
+      case OutputCoding::Int16: writeCoded<std::int16_t>(out, stage.outputs, ferns, stage.bins(), coding); break;
+      case OutputCoding::Int8: writeCoded<std::int8_t>(out, stage.outputs, ferns, stage.bins(), coding); break;
     }
   }
 }
@@ -154,6 +216,7 @@ BoostedRegressor BoostedRegressor::load(BinaryReader& in) {
       case OutputCoding::Int16: readCoded<std::int16_t>(in, stage.outputs, fernCount, stage.bins()); break;
       case OutputCoding::Int8: readCoded<std::int8_t>(in, stage.outputs, fernCount, stage.bins()); break;
     }
+    stage.pack(regressor.coding);
   }
   return regressor;
 }

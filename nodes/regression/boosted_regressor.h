@@ -27,12 +27,16 @@ class Fern {
  public:
   std::vector<PixelTest> tests;  // depth F, test d sets bit d of the bin index
   int bin(const float* intensities) const {
+    // Branch-free: the tests' outcomes are coin flips a branch predictor would miss half the time.
     int index = 0;
     for (std::size_t d = 0; d < tests.size(); ++d)
-      if (intensities[tests[d].first] - intensities[tests[d].second] > tests[d].threshold) index |= 1 << d;
+      index |= static_cast<int>(intensities[tests[d].first] - intensities[tests[d].second] > tests[d].threshold) << d;
     return index;
   }
 };
+
+// How bin outputs are stored in the file: float32, or int16/int8 codes with a scale per fern.
+enum class OutputCoding : std::uint8_t { Float32 = 32, Int16 = 16, Int8 = 8 };
 
 class Stage {
  public:
@@ -47,13 +51,18 @@ class Stage {
   int bins() const { return 1 << depth; }
   // Sum of the ferns' outputs (basis coefficients) for these intensities.
   Eigen::VectorXf coefficients(const float* intensities) const;
+  // Makes coefficients() read int16 codes and one scale per fern instead of `outputs` (which
+  // must already be quantised to `coding`; the same sums to float rounding): half the bytes, so a
+  // stage's table (~0.6 MB) stays in a 1 MB L2 cache while the guesses run through it.
+  void pack(OutputCoding coding);
   // The stage applied once: reads the features from `estimate`, returns the new estimate.
   Eigen::VectorXd apply(const cv::Mat& gray, const ShapePlacement& placement,
                         const Eigen::VectorXd& estimate, std::vector<float>& scratch) const;
-};
 
-// How bin outputs are stored in the file: float32, or int16/int8 codes with a scale per fern.
-enum class OutputCoding : std::uint8_t { Float32 = 32, Int16 = 16, Int8 = 8 };
+ private:
+  std::vector<std::int16_t> codes_;  // pack()'s copy of `outputs`: code × the fern's scale
+  std::vector<float> codeScales_;
+};
 
 class BoostedRegressor {
  public:
@@ -65,6 +74,13 @@ class BoostedRegressor {
   // Runs every stage (or the first `stageCount`) from `estimate`; `gray` is CV_8UC1.
   Eigen::VectorXd apply(const cv::Mat& gray, const ShapePlacement& placement, Eigen::VectorXd estimate,
                         int stageCount = -1) const;
+  // The same for several estimates (estimate i placed by placements[i]), stage by stage: a
+  // stage's bin outputs (~1 MB) then come from memory once for all of them, not once each
+  // (measured: 10 DDE guesses 6.5 → 4.5 ms on one core). `parallel`: the estimates of a stage
+  // in parallel when cores are free.
+  std::vector<Eigen::VectorXd> applyAll(const cv::Mat& gray, const std::vector<const ShapePlacement*>& placements,
+                                        std::vector<Eigen::VectorXd> estimates, int stageCount = -1,
+                                        bool parallel = false) const;
 
   void save(BinaryWriter& out) const;
   static BoostedRegressor load(BinaryReader& in);

@@ -169,24 +169,22 @@ DdeModel::Result DdeModel::regress(const cv::Mat& gray, const tracking::ShapeVec
                                         const std::shared_ptr<const face::LandmarkEvaluator>& user,
                                         const face::Camera& camera, int count, int stageCount, bool parallel) const {
   const auto starts = guesses(previous, *user, camera, count < 0 ? defaultGuesses : count);
-  std::vector<Eigen::VectorXd> results(starts.size());
-  std::vector<AnchorPoints> landmarks(starts.size());
-  auto run = [&](std::size_t g) {
-    // v_k are chosen from the guess and stay fixed through the stages (§4.1).
-    const face::LandmarkBindings bindings = user->bindings(starts[g].expression, starts[g].pose, camera);
-    const DdePlacement placement(user, camera, bindings, scales);
-    results[g] = regressor.apply(gray, placement, encodeShape(starts[g]), stageCount);
-    landmarks[g] = placement.anchors(results[g]);
-  };
-  if (parallel)
-    tbb::parallel_for(std::size_t{0}, starts.size(), run);
-  else
-    for (std::size_t g = 0; g < starts.size(); ++g) run(g);
+  // v_k are chosen from the guess and stay fixed through the stages (§4.1).
+  std::vector<DdePlacement> placements;
+  std::vector<const ShapePlacement*> placementOf;
+  std::vector<Eigen::VectorXd> estimates;
+  placements.reserve(starts.size());
+  for (const tracking::ShapeVector& start : starts) {
+    placements.emplace_back(user, camera, user->bindings(start.expression, start.pose, camera), scales);
+    placementOf.push_back(&placements.back());
+    estimates.push_back(encodeShape(start));
+  }
+  const std::vector<Eigen::VectorXd> results = regressor.applyAll(gray, placementOf, std::move(estimates), stageCount, parallel);
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(ShapeLayout::kSize);
   AnchorPoints meanLandmarks = AnchorPoints::Zero(kLandmarks, 2);
   for (std::size_t g = 0; g < results.size(); ++g) {
     mean += results[g];
-    meanLandmarks += landmarks[g];
+    meanLandmarks += placements[g].anchors(results[g]);
   }
   const double n = static_cast<double>(results.size());
   Result result{decodeShape(mean / n), meanLandmarks.transpose() / n};

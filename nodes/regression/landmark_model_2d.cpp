@@ -139,9 +139,9 @@ Points2d LandmarkModel2d::predict(const cv::Mat& gray, const cv::Rect2d& box, in
   if (gray.type() != CV_8UC1) throw std::invalid_argument("landmark prediction needs an 8-bit grayscale image");
   const BoxPlacement2d placement(box, meanShape);
   const int count = guessCount(*this, guesses);
-  std::vector<Eigen::VectorXd> results;
-  results.reserve(count);
-  for (int g = 0; g < count; ++g) results.push_back(regressor.apply(gray, placement, initialGuesses[g], stageCount));
+  const std::vector<Eigen::VectorXd> results =
+      regressor.applyAll(gray, std::vector<const ShapePlacement*>(count, &placement),
+                         {initialGuesses.begin(), initialGuesses.begin() + count}, stageCount);
   return placeInBox(medianShape(results), box);
 }
 

@@ -262,6 +262,7 @@ Stage RegressorTrainer::trainStage(int stageIndex, std::vector<TrainingSample>& 
     }
   }
 
+  stage.pack(config_.coding);
   // New estimates through the runtime code path, so a resumed run sees the same estimates.
   tbb::parallel_for(Eigen::Index{0}, N, [&](Eigen::Index i) {
     auto& s = samples[i];
