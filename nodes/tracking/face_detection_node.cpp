@@ -1,10 +1,13 @@
 // FaceDetection: Viola-Jones face boxes, only when they are needed (paper §4.2: detection for
 // the first frame and a lost track). It learns what the tracker tracks over a back edge and
-// searches on every frame while fewer faces than `max_faces` are tracked and none is (a lost
-// track is re-acquired on the next frame), and every `interval` frames while some but fewer
-// than `max_faces` are tracked (a new user entering; 15 frames is half a second at 30 fps).
-// When all `max_faces` faces are tracked it does not search at all. Boxes are mapped to the
-// 2D regressor's landmark-box convention (learnt by `dde train`).
+// searches on every frame while no face is tracked (a lost track is re-acquired on the next
+// frame), and every `interval` frames while some are (15 frames is half a second at 30 fps):
+// for a new user entering while fewer than `max_faces` are tracked, and, when all are, for a
+// track that slid off its face without being lost (the tracker replaces a track no box
+// covers by an uncovered box; measured on cap12 with the 2D landmark source: without this
+// check the track slid onto the chin at frame ~750 and stayed there to the end, 31% of the
+// inter-ocular distance from dlib's landmarks). Boxes are mapped to the 2D regressor's
+// landmark-box convention (learnt by `dde train`).
 //   YAML: - {name: detect, type: FaceDetection, params: {max_faces: 1}}
 //         edges: source.FRAME -> detect.FRAME; back: track.TRACKS -> detect.TRACKS
 #include <opencv2/imgproc.hpp>
@@ -26,8 +29,8 @@ class FaceDetectionNode : public Node {
         .input<capture::VideoFrame>("FRAME", "the video frames")
         .optionalInput<FaceTracks>("TRACKS", "the tracker's latest result (a back edge)")
         .output<FaceDetections>("FACES", "face boxes in the landmark-box convention (searched or not)")
-        .param<std::int64_t>("max_faces", 1, "no search while this many faces are tracked")
-        .param<std::int64_t>("interval", 15, "frames between searches for new faces while some are tracked")
+        .param<std::int64_t>("max_faces", 1, "boxes emitted at most, the largest first (as the tracker's max_faces)")
+        .param<std::int64_t>("interval", 15, "frames between searches while faces are tracked (new users, tracks that slid off)")
         .param<std::string>("landmark_model", "models/cpr2d.bin",
                             "the 2D landmark regressor whose box convention the boxes are mapped to");
   }
@@ -44,12 +47,13 @@ class FaceDetectionNode : public Node {
     const auto& frame = ctx.get<capture::VideoFrame>("FRAME");
     const std::int64_t tracked = ctx.has("TRACKS") ? static_cast<std::int64_t>(ctx.get<FaceTracks>("TRACKS").faces.size()) : 0;
     FaceDetections out;
-    out.searched = tracked == 0 || (tracked < maxFaces_ && frame.index % interval_ == 0);
+    out.searched = tracked == 0 || frame.index % interval_ == 0;
     if (out.searched) {
       cv::Mat gray;
       cv::cvtColor(frame.image, gray, cv::COLOR_BGR2GRAY);
-      for (const cv::Rect2d& box : detector_->detect(gray))
-        out.boxes.push_back(mapping_.calibrated ? mapping_.toLandmarkBox(box) : box);
+      std::vector<cv::Rect2d> boxes = detector_->detect(gray);  // the largest first
+      if (static_cast<std::int64_t>(boxes.size()) > maxFaces_) boxes.resize(static_cast<std::size_t>(maxFaces_));
+      for (const cv::Rect2d& box : boxes) out.boxes.push_back(mapping_.calibrated ? mapping_.toLandmarkBox(box) : box);
     }
     ctx.emit("FACES", std::move(out));
   }

@@ -190,13 +190,28 @@ FaceTracker::Result FaceTracker::track(const cv::Mat& gray, std::int64_t frame, 
   result.tracks.frame = frame;
   result.tracks.seconds = seconds;
 
-  // New tracks from boxes no current track covers.
+  // Detections against the tracks (landmark box against detection box, IoU): a box that a
+  // track matches (≥ 0.5) confirms it; a box that only partly overlaps its best track means
+  // that track slid off the face without being lost (a collapsed or shifted shape the lost
+  // test cannot see): the box restarts it and its user goes on in the new track; a box no
+  // track overlaps is a new face. Measured IoU of good tracks on the clips: 0.54-0.85; of the
+  // track that slid onto the chin on cap12 (frame ~780 on): 0.34-0.47.
+  auto iou = [&](const Track& t, const cv::Rect2d& box) { return detection::overlap(boxOf(t.landmarks), box); };
   for (const cv::Rect2d& box : faceBoxes) {
-    if (static_cast<int>(tracks_.size()) >= options_.maxFaces) break;
-    const bool covered = std::any_of(tracks_.begin(), tracks_.end(), [&](const Track& t) {
-      return detection::overlap(boxOf(t.landmarks), box) > 0.3;
-    });
-    if (covered) continue;
+    auto best = std::max_element(tracks_.begin(), tracks_.end(),
+                                 [&](const Track& a, const Track& b) { return iou(a, box) < iou(b, box); });
+    const double bestOverlap = best == tracks_.end() ? 0.0 : iou(*best, box);
+    if (bestOverlap >= options_.confirmOverlap) continue;
+    if (bestOverlap > 0.1) {
+      const bool confirmedElsewhere = std::any_of(faceBoxes.begin(), faceBoxes.end(), [&](const cv::Rect2d& other) {
+        return iou(*best, other) >= options_.confirmOverlap;
+      });
+      if (confirmedElsewhere) continue;
+      lostUsers_.push_back({best->user, best->calibrationSteps, best->evaluator, std::move(best->displacementHistory)});
+      tracks_.erase(best);
+    } else if (static_cast<int>(tracks_.size()) >= options_.maxFaces) {
+      continue;
+    }
     if (auto started = startTrack(gray, box)) tracks_.push_back(std::move(*started));
   }
 

@@ -19,7 +19,9 @@
 //   regressed on the same frame.
 // - A track is lost when its landmarks leave the image or collapse, or when the regressed
 //   landmarks are far from the face model's reach (mean |D| above lost_displacement × the
-//   inter-ocular distance); two tracks on one face keep the older.
+//   inter-ocular distance); two tracks on one face keep the older. A detection (FaceDetection
+//   searches every 15 frames while faces are tracked) that overlaps a track's landmark box
+//   by less than confirmOverlap (IoU) restarts that track from the detection: it slid off.
 // - A new user on a track (someone else sat down while tracking continued, Fig. 8) shows as a
 //   spike in the displacements: the identity of the previous user no longer fits, so the mean
 //   |D| jumps well above its recent median and stays there. The track then gets a new user
@@ -62,6 +64,7 @@ struct FaceTrackerOptions {
   double initialFocal = 0;           // pixels until adaptation estimates f; 0: the image width
                                      // (a ~53° horizontal field of view, a common webcam)
   double lostDisplacement = 0.15;    // × inter-ocular distance (measured: 0.02-0.08 on the clips)
+  double confirmOverlap = 0.5;       // IoU of landmark and detection box that confirms a track
   double newUserSpike = 2.5;         // mean |D| above this × its recent median ...
   int newUserFrames = 5;             // ... for this many frames in a row
   int spikeHistory = 60;             // frames of |D| history the median is taken over

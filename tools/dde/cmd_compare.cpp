@@ -81,7 +81,7 @@ int runCompare(const std::vector<std::string>& args) {
   cli::ArgParser parser("dde compare",
                         "Compare a recorded tracking (JSON lines from JsonlRecorder) of a video with dlib's "
                         "per-frame HOG detection + ERT landmarks on the same video: frames tracked, median "
-                        "landmark distance to dlib, and the jitter of both (mean distance of each landmark from "
+                        "landmark distance to dlib (overall and per 250 frames), and the jitter of both (mean distance of each landmark from "
                         "its 5-frame centred moving average, % of the inter-ocular distance).");
   parser.option("video", "FILE", "the video that was tracked");
   parser.option("tracks", "FILE", "its tracking, JSON lines (e.g. out/tracks.jsonl)");
@@ -98,6 +98,8 @@ int runCompare(const std::vector<std::string>& args) {
   const regression::DlibLandmarkPeer dlib;
   Track theirs;
   std::vector<double> distances;
+  constexpr std::int64_t kWindow = 250;  // frames per line of the distance-over-time report
+  std::vector<std::vector<double>> windows;
   const bool tty = isatty(2);
   std::int64_t frames = 0;
   cv::Mat image, gray;
@@ -106,17 +108,21 @@ int runCompare(const std::vector<std::string>& args) {
     const auto faces = dlib.detect(gray);
     if (!faces.empty()) {
       theirs[frames] = dlib.predict(gray, faces.front());
-      if (const auto found = ours.find(frames); found != ours.end())
+      if (const auto found = ours.find(frames); found != ours.end()) {
         distances.push_back((found->second - theirs[frames]).rowwise().norm().mean() / interOcular(theirs[frames]));
+        windows.resize(static_cast<std::size_t>(frames / kWindow) + 1);
+        windows[static_cast<std::size_t>(frames / kWindow)].push_back(distances.back());
+      }
     }
     if (frames % 50 == 0) std::fprintf(stderr, "%s[compare] frame %lld%s", tty ? "\r" : "", static_cast<long long>(frames), tty ? "" : "\n");
   }
   if (tty) std::fprintf(stderr, "\n");
-  std::optional<double> medianDistance;
-  if (!distances.empty()) {
-    std::nth_element(distances.begin(), distances.begin() + distances.size() / 2, distances.end());
-    medianDistance = distances[distances.size() / 2];
-  }
+  auto median = [](std::vector<double> values) -> std::optional<double> {
+    if (values.empty()) return std::nullopt;
+    std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+    return values[values.size() / 2];
+  };
+  const std::optional<double> medianDistance = median(distances);
   std::printf("video: %s, %lld frames\n", parser.get("video").c_str(), static_cast<long long>(frames));
   std::printf("%-28s %9s %9s\n", "", "tracked", "jitter");
   std::printf("%-28s %8.1f%% %9s\n", "dde (this tracking)", frames ? 100.0 * ours.size() / frames : 0.0, percent(jitter(ours)).c_str());
@@ -124,6 +130,10 @@ int runCompare(const std::vector<std::string>& args) {
               percent(jitter(theirs)).c_str());
   std::printf("median landmark distance dde-dlib: %s of the inter-ocular distance (%zu frames both found)\n",
               percent(medianDistance).c_str(), distances.size());
+  // Over time: a tracker that drifts off the face grows here.
+  std::printf("median distance per %lld frames:", static_cast<long long>(kWindow));
+  for (const auto& window : windows) std::printf(" %s", percent(median(window)).c_str());
+  std::printf("\n");
   return 0;
 }
 
