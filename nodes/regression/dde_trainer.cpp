@@ -43,7 +43,6 @@ std::uint64_t DdeTrainingConfig::fingerprint() const {
   text << "dde " << regressorSettingsText(regressor) << ' ' << rotationPairs << ' ' << translationPairs << ' '
        << expressionPairs << ' ' << identityPairs << ' ' << cameraPairs << ' ' << rotationSigma << ' '
        << translationSigma << ' ' << depthSigma << ' ' << focalSigma << ' ' << maxFaces << ' ' << regressor.stages;
-  if (ownDisplacements > 0) text << " own " << ownDisplacements;  // older configs keep their fingerprint
   return fnv1a64(text.str());
 }
 
@@ -57,8 +56,7 @@ DdeTrainingConfig loadDdeTrainingConfig(const std::filesystem::path& file) {
   reader.readRegressor(root["regressor"], config.regressor);
   const auto pairs = root["pairs"];
   reader.onlyKeys(pairs, "pairs", {"rotation", "translation", "expression", "identity", "camera", "rotation_sigma",
-                                   "translation_sigma", "depth_sigma", "focal_sigma", "own_displacements",
-                                   "max_faces"});
+                                   "translation_sigma", "depth_sigma", "focal_sigma", "max_faces"});
   reader.read(pairs, "pairs", "rotation", config.rotationPairs, 0, 1000);
   reader.read(pairs, "pairs", "translation", config.translationPairs, 0, 1000);
   reader.read(pairs, "pairs", "expression", config.expressionPairs, 0, 1000);
@@ -69,7 +67,6 @@ DdeTrainingConfig loadDdeTrainingConfig(const std::filesystem::path& file) {
   reader.read(pairs, "pairs", "translation_sigma", config.translationSigma, 0, 20);
   reader.read(pairs, "pairs", "depth_sigma", config.depthSigma, 0, 1);
   reader.read(pairs, "pairs", "focal_sigma", config.focalSigma, 0, 1);
-  reader.read(pairs, "pairs", "own_displacements", config.ownDisplacements, 0, 1);
   reader.read(pairs, "pairs", "max_faces", config.maxFaces, 0, 1e9);
   const auto refinement = root["refinement"];
   reader.onlyKeys(refinement, "refinement", {"displacement_stages"});
@@ -129,10 +126,7 @@ std::vector<TrainingSample> DdeTrainer::makeSamples(const fitting::FitCache& fit
         case 3: user = other(); break;
         default: camera.focal *= std::exp(config_.focalSigma * normal(rng)); break;
       }
-      // (No draw at 0: older configurations keep their pairs.)
-      const bool own = config_.ownDisplacements > 0 && std::bernoulli_distribution(config_.ownDisplacements)(rng);
-      const std::size_t lender = own ? i : other();
-      guess.displacements = lentDisplacements[lender] * faceScale(camera, guess);
+      guess.displacements = lentDisplacements[other()] * faceScale(camera, guess);
       const face::LandmarkBindings bindings = users[user]->bindings(guess.expression, guess.pose, camera);
       // The truth keeps (e, R, t); its displacements take the labelled landmarks exactly
       // under this pair's identity, camera and vertex choice.

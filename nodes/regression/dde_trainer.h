@@ -9,9 +9,6 @@
 //   expression  guess e = e^g of a random other face
 //   identity    u = u^g of a random other face for both guess and truth
 //   camera      f = f^g·exp(N(0, focal_sigma²)) for both guess and truth
-// Not in the paper: a fraction own_displacements of the pairs keeps the face's own fitted
-// displacements in the guess instead (see models/dde.md): at runtime the previous frame's
-// guess carries nearly right displacements, a case the random D^r never shows the ferns.
 // The vertex choice v_k of a pair is computed from its guess and stays fixed; the truth's
 // displacements are always recomputed for the pair's (u, f, v_k) so that the truth's landmarks
 // are exactly the labelled ones (for the identity and camera classes this is the paper's
@@ -46,7 +43,6 @@ struct DdeTrainingConfig {
   double translationSigma = 1.0;   // cm in x and y
   double depthSigma = 0.05;        // log of t_z
   double focalSigma = 0.15;        // log of f
-  double ownDisplacements = 0;     // fraction of pairs whose guess keeps the face's own D (not D^r)
   int maxFaces = 0;                // use only the first N fitted faces (photo + mirror count as 2); 0 = all
   // Stages after regressor.stages that learn displacements only (see the header comment).
   int displacementStages = 0;
