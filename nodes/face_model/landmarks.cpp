@@ -131,6 +131,28 @@ Eigen::Matrix3Xd LandmarkEvaluator::modelPoints(const Eigen::VectorXd& e, const 
   return points;
 }
 
+LandmarkEvaluator::LinearLandmarks LandmarkEvaluator::linearLandmarks(const LandmarkBindings& bindings) const {
+  LinearLandmarks linear;
+  linear.neutral.resize(3 * kLandmarkCount);
+  linear.expressions.resize(3 * kLandmarkCount, model_->expressionCount());
+  for (int k = 0; k < kLandmarkCount; ++k) {
+    const LandmarkBinding& b = bindings[k];
+    const bool single = b.vertex[0] == b.vertex[1] || b.weight == 0.0;
+    linear.neutral.segment<3>(3 * k) = bindingPoint(b, {}).cast<float>();
+    linear.expressions.middleRows<3>(3 * k) =
+        (single ? expressionBlock(b.vertex[0])
+                : ((1.0 - b.weight) * expressionBlock(b.vertex[0]) + b.weight * expressionBlock(b.vertex[1])).eval())
+            .cast<float>();
+  }
+  return linear;
+}
+
+Eigen::Matrix3Xd LandmarkEvaluator::LinearLandmarks::points(const Eigen::VectorXd& e) const {
+  if (e.size() != expressions.cols()) throw std::invalid_argument("expression vector of the wrong size");
+  const Eigen::VectorXf flat = neutral + expressions * e.cast<float>();
+  return Eigen::Map<const Eigen::Matrix3Xf>(flat.data(), 3, kLandmarkCount).cast<double>();
+}
+
 Landmarks LandmarkEvaluator::evaluate(const Eigen::VectorXd& e, const RigidPose& pose, const Camera& camera,
                                       const LandmarkBindings* frozen) const {
   Landmarks result;

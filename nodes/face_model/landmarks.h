@@ -107,6 +107,16 @@ class LandmarkEvaluator {
   // Model-space landmark positions B(u)·e (3 x 68) for given bindings.
   Eigen::Matrix3Xd modelPoints(const Eigen::VectorXd& e, const LandmarkBindings& bindings) const;
 
+  // The same as an affine map of e for fixed bindings, for many evaluations under one vertex
+  // choice (the regressor's stages): points(e) = neutral + expressions·e, one product (in
+  // single precision: 1e-7 of a face is far below a pixel, and it takes half the time).
+  struct LinearLandmarks {
+    Eigen::VectorXf neutral;      // 204: x, y, z per landmark
+    Eigen::MatrixXf expressions;  // 204 x 53
+    Eigen::Matrix3Xd points(const Eigen::VectorXd& e) const;
+  };
+  LinearLandmarks linearLandmarks(const LandmarkBindings& bindings) const;
+
   // The projected silhouette curve: per contour line (in line order) the image point of its
   // chosen vertex, which is written to chosenVertices. For drawing and for the model build.
   Eigen::Matrix2Xd silhouetteCurve(const Eigen::VectorXd& e, const RigidPose& pose,

@@ -75,9 +75,10 @@ double faceScale(const face::Camera& camera, const tracking::ShapeVector& shape)
   return camera.focal / std::max(shape.pose.translation.z(), 1.0);
 }
 
-Eigen::Matrix2Xd shapeLandmarks(const face::LandmarkEvaluator& user, const face::Camera& camera,
-                                const tracking::ShapeVector& shape, const face::LandmarkBindings& bindings) {
-  const Eigen::Matrix3Xd model = user.modelPoints(shape.expression, bindings);
+namespace {
+// S = Π(R·model + t) + D for the model points B(u)·e.
+Eigen::Matrix2Xd projectedLandmarks(const Eigen::Matrix3Xd& model, const face::Camera& camera,
+                                    const tracking::ShapeVector& shape) {
   const Eigen::Matrix3d R = shape.pose.rotation.toRotationMatrix();
   Eigen::Matrix2Xd points(2, kLandmarks);
   for (int k = 0; k < kLandmarks; ++k) {
@@ -87,13 +88,20 @@ Eigen::Matrix2Xd shapeLandmarks(const face::LandmarkEvaluator& user, const face:
   }
   return points + shape.displacements;
 }
+}  // namespace
+
+Eigen::Matrix2Xd shapeLandmarks(const face::LandmarkEvaluator& user, const face::Camera& camera,
+                                const tracking::ShapeVector& shape, const face::LandmarkBindings& bindings) {
+  return projectedLandmarks(user.modelPoints(shape.expression, bindings), camera, shape);
+}
 
 DdePlacement::DdePlacement(std::shared_ptr<const face::LandmarkEvaluator> user, face::Camera camera,
                            const face::LandmarkBindings& bindings, std::shared_ptr<const TargetScales> scales)
-    : user_(std::move(user)), camera_(camera), bindings_(bindings), scales_(std::move(scales)) {}
+    : user_(std::move(user)), camera_(camera), landmarks_(user_->linearLandmarks(bindings)), scales_(std::move(scales)) {}
 
 AnchorPoints DdePlacement::anchors(const Eigen::VectorXd& estimate) const {
-  return shapeLandmarks(*user_, camera_, decodeShape(estimate), bindings_).transpose();
+  const tracking::ShapeVector shape = decodeShape(estimate);
+  return projectedLandmarks(landmarks_.points(shape.expression), camera_, shape).transpose();
 }
 
 Eigen::VectorXd DdePlacement::unitsPerCentimetre(const Eigen::VectorXd& estimate) const {

@@ -75,7 +75,7 @@ class DdePlacement : public ShapePlacement {
   Eigen::Matrix2d headRoll(const Eigen::VectorXd& estimate) const;            // head frame → image axes
   std::shared_ptr<const face::LandmarkEvaluator> user_;
   face::Camera camera_;
-  face::LandmarkBindings bindings_;
+  face::LandmarkEvaluator::LinearLandmarks landmarks_;  // B(u)·e under the fixed v_k
   std::shared_ptr<const TargetScales> scales_;
 };
 

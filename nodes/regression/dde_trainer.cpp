@@ -129,15 +129,16 @@ std::vector<TrainingSample> DdeTrainer::makeSamples(const fitting::FitCache& fit
       guess.displacements = lentDisplacements[other()] * faceScale(camera, guess);
       const face::LandmarkBindings bindings = users[user]->bindings(guess.expression, guess.pose, camera);
       // The truth keeps (e, R, t); its displacements take the labelled landmarks exactly
-      // under this pair's identity, camera and vertex choice.
+      // under this pair's identity, camera and vertex choice (as its placement computes them).
+      const auto placement = std::make_shared<DdePlacement>(users[user], camera, bindings, scales);
       tracking::ShapeVector pairTruth = truth;
       pairTruth.displacements.setZero();
-      pairTruth.displacements = faces[i].points.transpose() - shapeLandmarks(*users[user], camera, pairTruth, bindings);
+      pairTruth.displacements = faces[i].points.transpose() - placement->anchors(encodeShape(pairTruth)).transpose();
       TrainingSample& sample = samples[i * perFace + p];
       sample.image = static_cast<int>(i);
       sample.estimate = encodeShape(guess);
       sample.truth = encodeShape(pairTruth);
-      sample.placement = std::make_shared<DdePlacement>(users[user], camera, bindings, scales);
+      sample.placement = placement;
     }
   });
   return samples;
