@@ -8,9 +8,10 @@
 //   post-processing (§4.3).
 // - Cpr2d: the 2D landmark regressor from the previous frame's landmark box, then a fit of
 //   (e, R, t) to its landmarks under (u, f) (fitting::Fitter::fitShape, warm-started).
-// Measured on the sample clips (models/dde.md): our DDE regressor drifts from the face within
-// a few seconds (its landmark error does not shrink from a close start), the 2D path does
-// not, so the shipped graphs use Cpr2d until a better DDE model exists.
+// Measured on the sample clips (README, models/dde.md): with our DDE regressor the landmarks
+// are 14-16% of the inter-ocular distance from dlib's (its landmark error does not shrink
+// from a close start), with the 2D path 6-8%, so the shipped graphs use Cpr2d until a better
+// DDE model exists.
 //
 // Track management:
 // - A track starts from a face box (the FaceDetection node's, in the 2D regressor's
