@@ -1,7 +1,8 @@
 # multi_user.yaml: up to two faces at once in one video, each with its own track id, its own
 # identity adaptation and tracker state (the tracks run in parallel); the camera's focal
 # length is shared by everyone in front of it. People may leave and enter: `detect` looks for
-# new faces every 15 frames while fewer than max_faces are tracked.
+# faces every 15 frames (new ones while fewer than max_faces are tracked; a track that slid
+# off its face is restarted from its detection).
 #
 #   build/dde run graphs/multi_user.yaml --set source.path=two_people.mp4
 #   build/dde run graphs/multi_user.yaml --set detect.max_faces=4 --set track.max_faces=4

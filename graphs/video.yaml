@@ -5,8 +5,8 @@
 #   build/dde run graphs/video.yaml                  # the bundled sample clip -> out/
 #   build/dde run graphs/video.yaml --set source.path=my.mp4 --set record.path=my.jsonl --stats
 #
-# The tracker (nodes/tracking/face_tracker.h): `detect` searches faces only while none is tracked (and every 15 frames for
-# new ones when max_faces > 1); `track` regresses and post-processes each face and picks
+# The tracker (nodes/tracking/face_tracker.h): `detect` searches faces on every frame while none is tracked and every
+# 15 frames while one is (a detection the track does not match restarts it: it slid off the face); `track` regresses and post-processes each face and picks
 # representative frames; `adapt` adapts the user's identity and the focal length on its own
 # thread and sends the result back over a back edge, so tracking never waits for it.
 max_in_flight: 4
