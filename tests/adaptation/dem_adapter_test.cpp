@@ -77,16 +77,20 @@ std::vector<double> adaptAlong(const Sequence& sequence, DemAdapter& adapter, co
   return stepSeconds;
 }
 
-TEST(DemAdapter, ConvergesOnASyntheticSequence) {
+// Tracking, selection and adaptation along the 400-frame sequence from f = 910 px and the
+// mean identity, with AdapterOptions::focalPrior = `focalPrior` (0: none), as Fig. 7.
+void expectConvergence(double focalPrior) {
   const face::FaceModel& model = testModel();
   const Sequence sequence = makeSequence(testModel(), 400);
   // Tracker and adapter both assume the sequence's label noise.
   fitting::FitOptions tracking;
   tracking.noisePixels = kLabelNoise;
   const fitting::Fitter tracker(model, tracking);
-  DemAdapter adapter(model, {Eigen::VectorXd::Zero(model.identityCount()), 910}, {.noisePixels = kLabelNoise});
+  DemAdapter adapter(model, {Eigen::VectorXd::Zero(model.identityCount()), 910},
+                     {.noisePixels = kLabelNoise, .focalPrior = focalPrior});
   const double startError = identityError(model, adapter.calibration().identity, sequence.identity);
-  std::cout << "start: f " << adapter.calibration().focal << " px, identity error " << startError << " cm\n";
+  std::cout << "focal prior " << focalPrior << " px; start: f " << adapter.calibration().focal << " px, identity error "
+            << startError << " cm\n";
   std::map<int, double> errorAt;
   std::vector<double> stepSeconds = adaptAlong(sequence, adapter, tracker, [&](int frames) {
     if (frames % 100 == 0) {
@@ -108,29 +112,19 @@ TEST(DemAdapter, ConvergesOnASyntheticSequence) {
   EXPECT_LE(adapter.keyframeCount(), 50);
 }
 
-// The webcam prior on f (AdapterOptions::focalPrior; the DemAdaptation node centres it on
-// the image width): adaptation still finds the truth (700 px) with the prior 9% low (this
-// image's width, 640 px) or 43% high. Measured: f 677 / 694 px, identity error 0.37 → 0.049 /
-// 0.046 cm. (With 3 px noise: 600 / 723 px; on the sample clips the prior is what keeps f at
-// 380-575 px instead of 1,000-36,000.)
+TEST(DemAdapter, ConvergesOnASyntheticSequence) { expectConvergence(0); }
+
+// The webcam prior on f (the DemAdaptation node centres it on the image width): adaptation
+// still finds the truth (700 px) with the prior 9% low (this image's width, 640 px) or 43%
+// high. Measured: f 677 / 694 px, identity error 0.37 → 0.049 / 0.046 cm. (With 3 px noise:
+// 600 / 723 px; on the sample clips the prior is what keeps f at 380-575 px instead of
+// 1,000-36,000.)
 TEST(DemAdapter, ConvergesWithTheFocalPrior) {
-  const face::FaceModel& model = testModel();
-  const Sequence sequence = makeSequence(testModel(), 400);
-  fitting::FitOptions tracking;
-  tracking.noisePixels = kLabelNoise;
-  const fitting::Fitter tracker(model, tracking);
   for (double prior : {640.0, 1000.0}) {
-    DemAdapter adapter(model, {Eigen::VectorXd::Zero(model.identityCount()), 910},
-                       {.noisePixels = kLabelNoise, .focalPrior = prior});
-    const double startError = identityError(model, adapter.calibration().identity, sequence.identity);
-    adaptAlong(sequence, adapter, tracker, [](int) {});
-    const double endError = identityError(model, adapter.calibration().identity, sequence.identity);
-    std::cout << "prior " << prior << " px: f " << adapter.calibration().focal << " px, identity error " << startError
-              << " -> " << endError << " cm\n";
-    EXPECT_LT(std::abs(adapter.calibration().focal - sequence.focal) / sequence.focal, 0.05) << "prior " << prior;
-    EXPECT_LE(endError, 0.5 * startError) << "prior " << prior;
+    SCOPED_TRACE(prior);
+    expectConvergence(prior);
   }
-  EXPECT_THROW(DemAdapter(model, {Eigen::VectorXd::Zero(model.identityCount()), 800}, {.focalSpread = 0}),
+  EXPECT_THROW(DemAdapter(testModel(), {Eigen::VectorXd::Zero(testModel().identityCount()), 800}, {.focalSpread = 0}),
                std::invalid_argument);
 }
 
