@@ -141,8 +141,10 @@ FaceTracker::Step FaceTracker::step(Track& track, const cv::Mat& gray, std::int6
                displacement > options_.lostDisplacement;
   if (track.lost) return result;
 
-  // New user: |D| well above its recent median for several frames in a row.
-  if (static_cast<int>(track.displacementHistory.size()) >= options_.spikeHistory / 2 &&
+  // New user: |D| well above its recent median for several frames in a row. Only for the DDE
+  // source: the 2D source's |D| is a fit residual that grows with the head's pose (header).
+  if (options_.source == LandmarkSource::Dde &&
+      static_cast<int>(track.displacementHistory.size()) >= options_.spikeHistory / 2 &&
       displacement > options_.newUserSpike * median(track.displacementHistory))
     ++track.spikeFrames;
   else

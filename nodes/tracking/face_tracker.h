@@ -26,12 +26,13 @@
 // - A new user on a track (someone else sat down while tracking continued, Fig. 8) shows as a
 //   spike in the displacements: the identity of the previous user no longer fits, so the mean
 //   |D| jumps well above its recent median and stays there. The track then gets a new user
-//   number and the mean identity; adaptation starts over for it. (Measured on the first clip
-//   followed by the second, with the 2D landmark source and adaptation: the mean |D| was
-//   0.05-0.07 IOD for the first person and 0.04-0.05 for the second under the first one's
-//   identity — the 2D regressor's noise hides the identity mismatch — so the test does not
-//   fire there.) A track that starts after one was lost takes over the lost track's user,
-//   identity and |D| history (most often the same person turned away for a moment).
+//   number and the mean identity; adaptation starts over for it. Only with the DDE source:
+//   measured on the first clip followed by the second (one 2,102-frame video), the 2D source's
+//   |D| rose from 0.04 to 0.11 IOD within the first clip (the same person, turning) and the
+//   test fired there, while it did not at the change of person; with the DDE source it fired
+//   at neither, so new users are not detected on these clips. A track that starts after one
+//   was lost takes over the lost track's user, identity and |D| history (most often the same
+//   person turned away for a moment).
 #pragma once
 
 #include <cstdint>
