@@ -5,7 +5,6 @@
 #include <numeric>
 
 #include <Eigen/Geometry>
-#include <tbb/parallel_for.h>
 
 #include "framework/binary_io.h"
 

@@ -2,12 +2,12 @@
 // the first frame and a lost track). It learns what the tracker tracks over a back edge and
 // searches on every frame while no face is tracked (a lost track is re-acquired on the next
 // frame), and every `interval` frames while some are (15 frames is half a second at 30 fps):
-// for a new user entering while fewer than `max_faces` are tracked, and, when all are, for a
-// track that slid off its face without being lost (the tracker replaces a track no box
-// covers by an uncovered box; measured on cap12 with the 2D landmark source: without this
-// check the track slid onto the chin at frame ~750 and stayed there to the end, 31% of the
-// inter-ocular distance from dlib's landmarks). Boxes are mapped to the 2D regressor's
-// landmark-box convention (learnt by `dde train`).
+// for a new user entering, and for a track that slid off its face without being lost (the
+// tracker restarts a track that a box overlaps by less than 0.5 IoU, FaceTracker::track;
+// measured on cap12 with the 2D landmark source: without this check the track slid onto the
+// chin at frame ~780 and stayed there to the end, 31% of the inter-ocular distance from
+// dlib's landmarks). Boxes are mapped to the 2D regressor's landmark-box convention (learnt
+// by `dde train`).
 //   YAML: - {name: detect, type: FaceDetection, params: {max_faces: 1}}
 //         edges: source.FRAME -> detect.FRAME; back: track.TRACKS -> detect.TRACKS
 #include <opencv2/imgproc.hpp>

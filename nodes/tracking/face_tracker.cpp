@@ -90,6 +90,11 @@ std::optional<FaceTracker::Track> FaceTracker::startTrack(const cv::Mat& gray, c
   return track;
 }
 
+void FaceTracker::rememberLostUser(Track& track) {
+  lostUsers_.push_back({track.user, track.calibrationSteps, track.evaluator, std::move(track.displacementHistory)});
+  if (static_cast<int>(lostUsers_.size()) > options_.maxFaces) lostUsers_.erase(lostUsers_.begin());
+}
+
 void FaceTracker::newUser(Track& track) {
   track.user = nextUser_++;
   track.calibrationSteps = 0;
@@ -209,7 +214,7 @@ FaceTracker::Result FaceTracker::track(const cv::Mat& gray, std::int64_t frame, 
         return iou(*best, other) >= options_.confirmOverlap;
       });
       if (confirmedElsewhere) continue;
-      lostUsers_.push_back({best->user, best->calibrationSteps, best->evaluator, std::move(best->displacementHistory)});
+      rememberLostUser(*best);
       tracks_.erase(best);
     } else if (static_cast<int>(tracks_.size()) >= options_.maxFaces) {
       continue;
@@ -230,9 +235,7 @@ FaceTracker::Result FaceTracker::track(const cv::Mat& gray, std::int64_t frame, 
   std::vector<Track> kept;
   for (std::size_t i = 0; i < tracks_.size(); ++i) {
     if (tracks_[i].lost) {
-      lostUsers_.push_back({tracks_[i].user, tracks_[i].calibrationSteps, tracks_[i].evaluator,
-                            std::move(tracks_[i].displacementHistory)});
-      if (static_cast<int>(lostUsers_.size()) > options_.maxFaces) lostUsers_.erase(lostUsers_.begin());
+      rememberLostUser(tracks_[i]);
       continue;
     }
     result.tracks.faces.push_back(steps[i].face);

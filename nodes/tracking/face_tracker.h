@@ -122,6 +122,8 @@ class FaceTracker {
   void regressCpr2d(Track& track, const cv::Mat& gray, Eigen::Matrix2Xd& points, ShapeVector& shape,
                     face::LandmarkBindings& bindings) const;
   void newUser(Track& track);
+  // A lost or restarted track's user, identity and |D| history, for the next track to start.
+  void rememberLostUser(Track& track);
   face::Camera camera() const { return {focal_, principalPoint_}; }
 
   const face::FaceModel& model_;

@@ -22,9 +22,8 @@ struct Sequence {
 };
 
 // A user talking and turning the head in front of a webcam at 45-60 cm (yaw ±34°, one
-// swing each way in 400 frames), with `noise` px label noise.
-inline Sequence makeSequence(const face::FaceModel& model, int frameCount, unsigned seed = 21,
-                             double noise = kLabelNoise) {
+// swing each way in 400 frames), 0.5 px label noise.
+inline Sequence makeSequence(const face::FaceModel& model, int frameCount, unsigned seed = 21) {
   Sequence sequence;
   std::mt19937 random(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
@@ -47,8 +46,8 @@ inline Sequence makeSequence(const face::FaceModel& model, int frameCount, unsig
     fitting::Observation frame;
     frame.principalPoint = sequence.principalPoint;
     for (int k = 0; k < face::kLandmarkCount; ++k)
-      frame.points.row(k) << landmarks.image(0, k) + noise * normal(random),
-          landmarks.image(1, k) + noise * normal(random);
+      frame.points.row(k) << landmarks.image(0, k) + kLabelNoise * normal(random),
+          landmarks.image(1, k) + kLabelNoise * normal(random);
     sequence.frames.push_back(frame);
   }
   return sequence;
