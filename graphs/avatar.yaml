@@ -7,7 +7,7 @@ max_in_flight: 4
 nodes:
   - {name: source, type: VideoFile, params: {path: "${DDE_DATA_DIR}/videos/cap12_edit.mp4"}}
   - {name: detect, type: FaceDetection, params: {max_faces: 1}}
-  - {name: track, type: FaceTracker, params: {regressor: cpr2d, max_faces: 1}}
+  - {name: track, type: FaceTracker, params: {regressor: dde, max_faces: 1}}
   - {name: adapt, type: DemAdaptation, async: true}
   - {name: avatar, type: AvatarRender, params: {width: 400, height: 300, layout: side_by_side}}
   - {name: shots, type: FrameWriter, params: {path: "out/avatar/frame_%05d.png", every: 25}}

@@ -8,7 +8,7 @@ max_in_flight: 2                # live input: keep latency low rather than queue
 nodes:
   - {name: camera, type: V4L2Capture, params: {device: /dev/video0, width: 640, height: 480, fps: 30}}
   - {name: detect, type: FaceDetection, params: {max_faces: 1}}
-  - {name: track, type: FaceTracker, params: {regressor: cpr2d, max_faces: 1}}
+  - {name: track, type: FaceTracker, params: {regressor: dde, max_faces: 1}}
   - {name: adapt, type: DemAdaptation, async: true}
   - {name: record, type: JsonlRecorder, params: {path: out/webcam.jsonl}}
   - {name: vmc, type: VmcSender, params: {host: 127.0.0.1, port: 39539}}

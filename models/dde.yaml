@@ -1,26 +1,28 @@
 # Training configuration of the default DDE regressor (models/dde.bin): the boosted regressor
 # of Cao et al. 2012 on the DDE shape vector P = (e, R, t, D) (paper §4.1, §6), trained by
-#   build/dde fit --images $DDE_DATA_DIR/faces --split train --out build/train.ddefit   (~30 min)
-#   build/dde train --config models/dde.yaml --fits build/train.ddefit --out models/dde.bin  (~20 min)
+#   build/dde fit --images $DDE_DATA_DIR/faces --split train --out build/train.ddefit   (~7 min)
+#   build/dde train --config models/dde.yaml --fits build/train.ddefit --out models/dde.bin  (~10 min)
 # on the train split only (never the validation split), photos and mirrors as fitted.
 model: dde
 regressor:
-  stages: 15              # the DDE paper
-  ferns_per_stage: 300    # the DDE paper
+  stages: 30              # measured 5.10% vs 5.31% for the paper's 15 x 300 (same 4,500 ferns, basis 60 vs 30)
+  ferns_per_stage: 150    # more, shorter stages: the features are re-indexed on the estimate more often
   fern_depth: 5           # the DDE paper
   feature_points: 400     # the DDE paper
   feature_sigma: 0.25     # as the 2D regressor (the paper gives none)
   shrinkage_beta: 1000    # ESR
-  basis_dimension: 30     # per-stage target basis (195 coordinates -> 30): keeps the model < 25 MB
+  basis_dimension: 60     # per-stage target basis (195 coordinates -> 60): keeps the model < 25 MB
   output_bits: 16
   seed: 1
   threads: 2
-pairs:                    # guess-truth pairs per fitted face, the paper's five classes and counts
-  rotation: 5
-  translation: 5
-  expression: 15
-  identity: 5
-  camera: 5
+targets:
+  displacement_weight: 0.3  # w_D (dde_regressor.h): with 1 the pose was never learnt and tracking drifted
+pairs:                    # guess-truth pairs per fitted face: the paper's five classes, twice its counts
+  rotation: 10            # (measured 4.94% vs 5.05% for the paper's 5/5/15/5/5)
+  translation: 10
+  expression: 30
+  identity: 10
+  camera: 10
   rotation_sigma: 0.04    # rad per axis (~4 degrees in all); measured 6.22% vs 6.40% for 0.08 (mid-size A/B)
   translation_sigma: 0.5  # cm in x and y at the face (A/B as above)
   depth_sigma: 0.03       # relative camera distance (A/B as above)
@@ -29,4 +31,4 @@ pairs:                    # guess-truth pairs per fitted face, the paper's five 
 refinement:
   displacement_stages: 0  # measured no gain (6.04% vs 6.03% for 3 more ordinary stages)
 runtime:
-  guesses: 10             # K of paper §4.2
+  guesses: 5              # K of paper §4.2: 4.94% as with 10, half the time (10: steadier on video, models/dde.md)

@@ -12,6 +12,8 @@ regressor:
   output_bits: 16
   seed: 1
   threads: 2
+targets:
+  displacement_weight: 0.3  # as models/dde.yaml
 pairs:                    # guess-truth pairs per fitted face, the paper's five classes and counts
   rotation: 5
   translation: 5

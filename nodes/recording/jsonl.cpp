@@ -27,7 +27,7 @@ std::string toJsonLine(const tracking::FaceTracks& tracks) {
   for (std::size_t f = 0; f < tracks.faces.size(); ++f) {
     const tracking::FaceTrack& face = tracks.faces[f];
     if (f) out += ", ";
-    out += "{\"id\": " + std::to_string(face.id) + ", \"landmarks\": [";
+    out += "{\"id\": " + std::to_string(face.id) + ", \"user\": " + std::to_string(face.user) + ", \"landmarks\": [";
     for (int k = 0; k < tracking::kLandmarkCount; ++k) {
       out += k ? ", [" : "[";
       appendNumber(out, face.landmarks(k, 0));

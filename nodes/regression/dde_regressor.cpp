@@ -50,13 +50,14 @@ tracking::ShapeVector decodeShape(const Eigen::VectorXd& target) {
   return shape;
 }
 
-TargetScales TargetScales::measure(const face::FaceModel& model) {
+TargetScales TargetScales::measure(const face::FaceModel& model, double displacementWeight) {
   const face::LandmarkEvaluator mean(model);
   const face::RigidPose frontal;
   const face::LandmarkBindings bindings = mean.bindings({}, frontal, face::Camera{});
   const Eigen::VectorXd neutralWeights = Eigen::VectorXd::Zero(kExpressions);
   const Eigen::Matrix3Xd neutral = mean.modelPoints(neutralWeights, bindings);
   TargetScales scales;
+  scales.displacementWeight = displacementWeight;
   scales.radius = std::sqrt((neutral.colwise() - neutral.rowwise().mean()).colwise().squaredNorm().mean());
   scales.expression.resize(kExpressions);
   for (int j = 0; j < kExpressions; ++j) {
@@ -110,7 +111,7 @@ Eigen::VectorXd DdePlacement::unitsPerCentimetre(const Eigen::VectorXd& estimate
   units.segment(ShapeLayout::kExpression, kExpressions) = scales_->expression;
   units.segment<3>(ShapeLayout::kRotation).setConstant(scales_->radius);
   units.segment<3>(ShapeLayout::kTranslation) << 1.0, 1.0, scales_->radius / depth;
-  units.segment(ShapeLayout::kDisplacement, 2 * kLandmarks).setConstant(1.0 / scale);
+  units.segment(ShapeLayout::kDisplacement, 2 * kLandmarks).setConstant(scales_->displacementWeight / scale);
   return units;
 }
 
@@ -206,6 +207,7 @@ void DdeModel::save(const std::filesystem::path& file) const {
   out.put<std::int32_t>(defaultGuesses);
   out.putArray(scales->expression.data(), static_cast<std::size_t>(scales->expression.size()));
   out.put(scales->radius);
+  out.put(scales->displacementWeight);
   out.put<std::uint64_t>(shapes.size());
   for (const auto& s : shapes) {
     out.putArray(s.expression.data(), static_cast<std::size_t>(s.expression.size()));
@@ -229,7 +231,9 @@ DdeModel DdeModel::load(const std::filesystem::path& file, const face::FaceModel
   if (units.size() != kExpressions) in.fail("expression units of the wrong size");
   scales->expression = Eigen::Map<const Eigen::VectorXd>(units.data(), kExpressions);
   scales->radius = in.get<double>("radius");
-  if (!(scales->radius > 0) || !(scales->expression.minCoeff() > 0)) in.fail("non-positive target units");
+  scales->displacementWeight = in.get<double>("displacement weight");
+  if (!(scales->radius > 0) || !(scales->expression.minCoeff() > 0) || !(scales->displacementWeight > 0))
+    in.fail("non-positive target units");
   result.scales = scales;
   const auto shapeCount = in.get<std::uint64_t>("training shape count");
   if (shapeCount < 1 || shapeCount > 1000000) in.fail("implausible training shape count");

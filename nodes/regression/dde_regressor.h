@@ -13,12 +13,17 @@
 //   ω   : × r, the RMS distance of the landmarks from the model origin (the rotation centre);
 //   t_x, t_y : cm as they are (1 cm moves every landmark by s px = 1 cm at the face);
 //   t_z : × r / t_z (a relative depth change scales the face about its centre);
-//   D   : / s.
+//   D   : / s, then × w_D (targets.displacement_weight, models/dde.yaml).
 // The in-image parts (t_x, t_y and every d_k) are then turned into the head's frame (the
 // image direction of its x axis), as ESR learns 2D increments in the similarity frame of the
 // mean shape: a fern's output then means the same on a tilted face.
-// So an increment of 1 in any coordinate moves landmarks by about 1 cm, E_tr (Eq. 7) weighs
-// the parts by their visible effect, and the model does not depend on the image resolution.
+// So an increment of 1 in any coordinate moves landmarks by about 1 cm (D: w_D cm), E_tr (Eq. 7)
+// weighs the parts by their visible effect, and the model does not depend on the image resolution.
+// Why w_D < 1: the 136 displacements of a training pair (another face's D^r against its own)
+// carry ~99% of the residual's square in plain cm, so each stage's target basis and the
+// correlation-based feature choice served D alone and the regressor never moved R or t; in
+// tracking the displacements then absorbed the head's turns and the landmarks drifted off the
+// face (models/dde.md). With w_D = 0.3 the pose is learnt and tracking stays on the face.
 #pragma once
 
 #include <cstdint>
@@ -52,8 +57,9 @@ tracking::ShapeVector decodeShape(const Eigen::VectorXd& target);
 struct TargetScales {
   Eigen::VectorXd expression;  // a_j, cm per unit weight (floored so no column is zero)
   double radius = 8.0;         // r, cm
+  double displacementWeight = 1.0;  // w_D: the displacements' share of the ferns' unit
 
-  static TargetScales measure(const face::FaceModel& model);
+  static TargetScales measure(const face::FaceModel& model, double displacementWeight);
 };
 
 // The 2D landmarks S = Π(R·(B(u)e)[v_k] + t) + D of a shape vector.
@@ -90,7 +96,7 @@ struct TrainingShape {
 
 class DdeModel {
  public:
-  static constexpr std::uint32_t kFormatVersion = 1;
+  static constexpr std::uint32_t kFormatVersion = 2;  // 2: the displacement weight w_D
 
   BoostedRegressor regressor;
   std::shared_ptr<const TargetScales> scales;

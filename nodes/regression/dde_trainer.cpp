@@ -42,7 +42,8 @@ std::uint64_t DdeTrainingConfig::fingerprint() const {
   std::ostringstream text;
   text << "dde " << regressorSettingsText(regressor) << ' ' << rotationPairs << ' ' << translationPairs << ' '
        << expressionPairs << ' ' << identityPairs << ' ' << cameraPairs << ' ' << rotationSigma << ' '
-       << translationSigma << ' ' << depthSigma << ' ' << focalSigma << ' ' << maxFaces << ' ' << regressor.stages;
+       << translationSigma << ' ' << depthSigma << ' ' << focalSigma << ' ' << maxFaces << ' ' << regressor.stages << ' '
+       << displacementWeight;
   return fnv1a64(text.str());
 }
 
@@ -50,10 +51,13 @@ DdeTrainingConfig loadDdeTrainingConfig(const std::filesystem::path& file) {
   TrainingConfigReader reader(file);
   const YAML::Node& root = reader.root();
   if (!root.IsMap()) reader.fail("(top level)", "expected the keys model, regressor, pairs, runtime");
-  reader.onlyKeys(root, "(top level)", {"model", "regressor", "pairs", "refinement", "runtime"});
+  reader.onlyKeys(root, "(top level)", {"model", "regressor", "targets", "pairs", "refinement", "runtime"});
   if (reader.modelKind() != "dde") reader.fail("model", "expected dde (this file trains the DDE regressor)");
   DdeTrainingConfig config;
   reader.readRegressor(root["regressor"], config.regressor);
+  const auto targets = root["targets"];
+  reader.onlyKeys(targets, "targets", {"displacement_weight"});
+  reader.read(targets, "targets", "displacement_weight", config.displacementWeight, 1e-3, 1);
   const auto pairs = root["pairs"];
   reader.onlyKeys(pairs, "pairs", {"rotation", "translation", "expression", "identity", "camera", "rotation_sigma",
                                    "translation_sigma", "depth_sigma", "focal_sigma", "max_faces"});
@@ -154,7 +158,7 @@ DdeModel DdeTrainer::train(const fitting::FitCache& fits, const std::vector<cv::
   model.trainingFingerprint = fingerprint;
   model.defaultGuesses = config_.runtimeGuesses;
   model.identityCount = model_->identityCount();
-  model.scales = std::make_shared<TargetScales>(TargetScales::measure(*model_));
+  model.scales = std::make_shared<TargetScales>(TargetScales::measure(*model_, config_.displacementWeight));
   for (const auto& face : fits.faces) {
     const tracking::ShapeVector shape = fittedShape(face);
     const double scale = faceScale(fittedCamera(face), shape);

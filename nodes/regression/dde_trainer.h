@@ -46,6 +46,7 @@ struct DdeTrainingConfig {
   int maxFaces = 0;                // use only the first N fitted faces (photo + mirror count as 2); 0 = all
   // Stages after regressor.stages that learn displacements only (see the header comment).
   int displacementStages = 0;
+  double displacementWeight = 1.0;  // w_D of the target scaling (dde_regressor.h)
   int runtimeGuesses = 10;         // K of §4.2
 
   int pairsPerFace() const { return rotationPairs + translationPairs + expressionPairs + identityPairs + cameraPairs; }

@@ -19,6 +19,7 @@ using Landmarks2d = Eigen::Matrix<double, kLandmarkCount, 2>;  // row k = (x, y)
 
 struct FaceTrack {
   int id = 0;                        // stable while the same person stays tracked
+  std::uint64_t user = 0;            // whose identity: changes when a new user is detected
   Landmarks2d landmarks = Landmarks2d::Zero();
   Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();  // model → camera
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();          // centimetres, camera space

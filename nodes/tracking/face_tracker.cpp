@@ -146,14 +146,22 @@ FaceTracker::Step FaceTracker::step(Track& track, const cv::Mat& gray, std::int6
                displacement > options_.lostDisplacement;
   if (track.lost) return result;
 
-  // New user: |D| well above its recent median for several frames in a row. Only for the DDE
-  // source: the 2D source's |D| is a fit residual that grows with the head's pose (header).
-  if (options_.source == LandmarkSource::Dde &&
-      static_cast<int>(track.displacementHistory.size()) >= options_.spikeHistory / 2 &&
-      displacement > options_.newUserSpike * median(track.displacementHistory))
-    ++track.spikeFrames;
-  else
-    track.spikeFrames = 0;
+  // New user: |D| jumps far above its recent median straight from frames at that median, and
+  // stays above it (header). Only for the DDE source: the 2D source's |D| is a fit residual
+  // that grows with the head's pose.
+  const std::deque<double>& history = track.displacementHistory;
+  if (options_.source == LandmarkSource::Dde && track.spikeFrames == 0) {
+    if (static_cast<int>(history.size()) >= options_.spikeHistory / 2) {
+      const double usual = median(history);
+      const double before = *std::max_element(history.end() - options_.settledFrames, history.end());
+      if (displacement > options_.newUserSpike * usual && before < options_.newUserSettled * usual) {
+        track.spikeBase = usual;
+        track.spikeFrames = 1;
+      }
+    }
+  } else if (track.spikeFrames > 0) {
+    track.spikeFrames = displacement > options_.newUserHold * track.spikeBase ? track.spikeFrames + 1 : 0;
+  }
   track.displacementHistory.push_back(displacement);
   if (static_cast<int>(track.displacementHistory.size()) > options_.spikeHistory) track.displacementHistory.pop_front();
   if (track.spikeFrames >= options_.newUserFrames) newUser(track);
@@ -177,6 +185,7 @@ FaceTracker::Step FaceTracker::step(Track& track, const cv::Mat& gray, std::int6
   }
   FaceTrack& face = result.face;
   face.id = track.id;
+  face.user = track.user;
   face.landmarks = points.transpose();
   face.rotation = shape.pose.rotation;
   face.translation = shape.pose.translation;

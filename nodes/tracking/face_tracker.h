@@ -8,10 +8,9 @@
 //   post-processing (§4.3).
 // - Cpr2d: the 2D landmark regressor from the previous frame's landmark box, then a fit of
 //   (e, R, t) to its landmarks under (u, f) (fitting::Fitter::fitShape, warm-started).
-// Measured on the sample clips (README, models/dde.md): with our DDE regressor the landmarks
-// are 14-16% of the inter-ocular distance from dlib's (its landmark error does not shrink
-// from a close start), with the 2D path 6-8%, so the shipped graphs use Cpr2d until a better
-// DDE model exists.
+// Measured on the sample clips (README, models/dde.md): with the DDE source the landmarks are
+// ~3% of the inter-ocular distance from dlib's per-frame landmarks and as steady as them, with
+// the 2D path 6-8% and twice as jittery, so the shipped graphs use Dde.
 //
 // Track management:
 // - A track starts from a face box (the FaceDetection node's, in the 2D regressor's
@@ -25,14 +24,17 @@
 //   by less than confirmOverlap (IoU) restarts that track from the detection: it slid off.
 // - A new user on a track (someone else sat down while tracking continued, Fig. 8) shows as a
 //   spike in the displacements: the identity of the previous user no longer fits, so the mean
-//   |D| jumps well above its recent median and stays there. The track then gets a new user
-//   number and the mean identity; adaptation starts over for it. Only with the DDE source:
-//   measured on the first clip followed by the second (one 2,102-frame video), the 2D source's
-//   |D| rose from 0.04 to 0.11 IOD within the first clip (the same person, turning) and the
-//   test fired there, while it did not at the change of person; with the DDE source it fired
-//   at neither, so new users are not detected on these clips. A track that starts after one
-//   was lost takes over the lost track's user, identity and |D| history (most often the same
-//   person turned away for a moment).
+//   |D| jumps in one frame from its recent median to far above it and stays above it while
+//   the regression takes the new face in. The track then gets a new user number and the mean
+//   identity; adaptation starts over for it. Measured with the DDE source on the first clip
+//   followed by the second (one 2,102-frame video): at the change of person |D| went from
+//   0.040 to 0.086 IOD in one frame (2.1× the median) and stayed above 1.4× for 5 frames; a
+//   head turn raises it as far (to 0.08-0.11) but over 10-20 frames, so the frames before the
+//   jump are already above the median, which the "settled" test tells apart. On the recorded
+//   |D| of two runs the test fired at the cut only for spike 1.6-1.8, settled 1.1-1.25, hold
+//   1.2-1.3 and 4-6 frames. Only with the DDE source: the 2D source's |D| is a fit residual that grows
+//   with the pose. A track that starts after one was lost takes over the lost track's user,
+//   identity and |D| history (most often the same person turned away for a moment).
 #pragma once
 
 #include <cstdint>
@@ -67,8 +69,11 @@ struct FaceTrackerOptions {
                                      // (a ~53° horizontal field of view, a common webcam)
   double lostDisplacement = 0.15;    // × inter-ocular distance (measured: 0.02-0.08 on the clips)
   double confirmOverlap = 0.5;       // IoU of landmark and detection box that confirms a track
-  double newUserSpike = 2.5;         // mean |D| above this × its recent median ...
-  int newUserFrames = 5;             // ... for this many frames in a row
+  double newUserSpike = 1.8;         // a new user: mean |D| above this × its recent median
+  double newUserSettled = 1.2;       // ... right after settledFrames below this × it (a jump),
+  int settledFrames = 3;
+  double newUserHold = 1.3;          // ... then above this × that median
+  int newUserFrames = 5;             // ... for this many frames in all
   int spikeHistory = 60;             // frames of |D| history the median is taken over
   bool parallelGuesses = true;       // regress the K guesses in parallel when cores are free
   postprocess::PostProcessOptions postprocess;
@@ -106,7 +111,8 @@ class FaceTracker {
     Eigen::Matrix2Xd landmarks;                                // S of the last frame
     adaptation::KeyframeSelector selector;
     std::deque<double> displacementHistory;                    // mean |D| / IOD per frame
-    int spikeFrames = 0;
+    int spikeFrames = 0;                                       // frames of a |D| spike so far
+    double spikeBase = 0;                                      // the median |D| before it
     bool lost = false;
   };
   struct Step {

@@ -1,7 +1,7 @@
 // FaceTracker: the tracker of face_tracker.h as a node. Face boxes come from a FaceDetection
 // node; representative frames go to the asynchronous DemAdaptation node, whose calibrations
 // come back over a back edge, so tracking never waits for adaptation.
-//   YAML: - {name: track, type: FaceTracker, params: {regressor: cpr2d, max_faces: 1}}
+//   YAML: - {name: track, type: FaceTracker, params: {regressor: dde, max_faces: 1}}
 //         edges: source.FRAME -> track.FRAME; detect.FACES -> track.FACES;
 //                track.KEYFRAMES -> adapt.KEYFRAMES; back: adapt.CALIBRATION -> track.CALIBRATION
 #include <opencv2/imgproc.hpp>
@@ -24,7 +24,7 @@ class FaceTrackerNode : public Node {
         .optionalInput<adaptation::Calibrations>("CALIBRATION", "the latest adaptation result (a back edge)")
         .output<FaceTracks>("TRACKS", "the tracked faces (or none) per frame")
         .output<adaptation::Keyframes>("KEYFRAMES", "representative frames for adaptation")
-        .param<std::string>("regressor", "cpr2d",
+        .param<std::string>("regressor", "dde",
                             "where each frame's landmarks come from: dde (the paper's DDE regression and "
                             "post-processing) or cpr2d (the 2D regressor and a shape fit; see face_tracker.h)")
         .param<std::string>("model", "models/dde.bin", "the DDE regressor (regressor: dde)")
@@ -35,7 +35,9 @@ class FaceTrackerNode : public Node {
         .param<double>("focal", 0.0, "focal length in pixels until adaptation estimates it; 0: the image width")
         .param<double>("lost_displacement", 0.15,
                        "a face whose mean displacement exceeds this x the eye-corner distance is lost")
-        .param<bool>("parallel_guesses", true, "regress a face's guesses on several cores");
+        .param<bool>("parallel_guesses", false,
+                     "regress a face's K guesses on several cores (worth it when cores are idle: on 2 cores, with "
+                     "detection and adaptation beside it, it measured a worse p99)");
   }
 
   void open(const NodeParams& params) override {

@@ -22,6 +22,7 @@ tracking::FaceTracks sampleFrame(std::int64_t index, int faces) {
   for (int f = 0; f < faces; ++f) {
     tracking::FaceTrack face;
     face.id = 7 + f;
+    face.user = 3 + f;
     for (int k = 0; k < tracking::kLandmarkCount; ++k) face.landmarks.row(k) << 100.25 + k, 50.5 - k;
     face.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()));
     face.translation = {1.5, -2, 55};
@@ -51,6 +52,7 @@ TEST(Jsonl, ALineParsesAndHoldsEveryField) {
   ASSERT_EQ(frame["faces"].size(), 2u);
   const YAML::Node face = frame["faces"][0];
   EXPECT_EQ(face["id"].as<int>(), 7);
+  EXPECT_EQ(face["user"].as<int>(), 3);
   ASSERT_EQ(face["landmarks"].size(), 68u);
   EXPECT_DOUBLE_EQ(face["landmarks"][67][0].as<double>(), 167.25);
   EXPECT_DOUBLE_EQ(face["landmarks"][67][1].as<double>(), -16.5);

@@ -97,7 +97,7 @@ TEST(DdeRegressor, ShapeVectorsSurviveTheTargetLayout) {
 
 TEST(DdeRegressor, TargetUnitsAreCentimetresOfLandmarkMotion) {
   const face::FaceModel& model = testModel();
-  const auto scales = std::make_shared<TargetScales>(TargetScales::measure(model));
+  const auto scales = std::make_shared<TargetScales>(TargetScales::measure(model, 0.3));
   // A face is ~15 cm wide: its landmarks lie a few cm from their centre; jawOpen moves them ~1 cm.
   EXPECT_GT(scales->radius, 3.0);
   EXPECT_LT(scales->radius, 10.0);
@@ -114,17 +114,17 @@ TEST(DdeRegressor, TargetUnitsAreCentimetresOfLandmarkMotion) {
   const Eigen::VectorXd estimate = encodeShape(shape);
   const Eigen::VectorXd delta = Eigen::VectorXd::Random(ShapeLayout::kSize);
   EXPECT_TRUE(placement.fromLocal(estimate, placement.toLocal(estimate, delta)).isApprox(delta, 1e-9));
-  // One centimetre of displacement at the face is s = f / t_z pixels.
-  Eigen::VectorXd onePixel = Eigen::VectorXd::Zero(ShapeLayout::kSize);
-  onePixel(ShapeLayout::kDisplacement) = 800.0 / 60.0;
-  EXPECT_NEAR(placement.toLocal(estimate, onePixel).segment<2>(ShapeLayout::kDisplacement).norm(), 1.0, 1e-9);
+  // One centimetre of displacement at the face is s = f / t_z pixels, and w_D local units.
+  Eigen::VectorXd oneCentimetre = Eigen::VectorXd::Zero(ShapeLayout::kSize);
+  oneCentimetre(ShapeLayout::kDisplacement) = 800.0 / 60.0;
+  EXPECT_NEAR(placement.toLocal(estimate, oneCentimetre).segment<2>(ShapeLayout::kDisplacement).norm(), 0.3, 1e-9);
 }
 
 TEST(DdeRegressor, TrainingPairsReachTheLabelledLandmarks) {
   const auto& faces = fittedFaces();
   if (faces.cache.faces.empty()) GTEST_SKIP() << "no data folder " << dataDir();
   const DdeTrainer trainer(tinyDdeConfig(), testModel());
-  const auto scales = std::make_shared<TargetScales>(TargetScales::measure(testModel()));
+  const auto scales = std::make_shared<TargetScales>(TargetScales::measure(testModel(), 1.0));
   const auto samples = trainer.makeSamples(faces.cache, scales);
   ASSERT_EQ(samples.size(), faces.cache.faces.size() * tinyDdeConfig().pairsPerFace());
   double guessError = 0;
@@ -185,7 +185,7 @@ TEST(DdeRegressor, RuntimeRegressionStartsFromThePreviousFrame) {
   const auto& faces = fittedFaces();
   if (faces.cache.faces.empty()) GTEST_SKIP() << "no data folder " << dataDir();
   DdeModel model;
-  model.scales = std::make_shared<TargetScales>(TargetScales::measure(testModel()));
+  model.scales = std::make_shared<TargetScales>(TargetScales::measure(testModel(), 1.0));
   for (const auto& face : faces.cache.faces)
     model.shapes.push_back({face.expression.cast<float>(), Eigen::Matrix2Xf::Zero(2, 68), Eigen::Matrix2Xf::Zero(2, 68)});
   const auto& face = faces.cache.faces.front();

@@ -14,3 +14,6 @@ dde_benchmark(tracking_bench SOURCES tracking_bench.cpp
 dde_test(recorded_outputs_test SOURCES recorded_outputs_test.cpp
   MODULES dde_core dde_capture dde_tracking dde_adaptation dde_recording dde_output dde_visualization
   LINK dde_framework yaml-cpp ${OpenCV_LIBS} TIMEOUT 300)
+dde_test(new_user_test SOURCES new_user_test.cpp
+  MODULES dde_core dde_capture dde_tracking dde_adaptation dde_recording dde_output dde_visualization
+  LINK dde_framework yaml-cpp ${OpenCV_LIBS} LABELS no_sanitizer TIMEOUT 900)

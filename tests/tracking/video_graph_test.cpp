@@ -103,14 +103,15 @@ void expectTrackedOnTheFace(const std::string& clip, std::int64_t frameCount) {
   const double median = errors[errors.size() / 2];
   std::printf("%s: median landmark distance to %s: %.3f (of the inter-ocular distance)\n", clip.c_str(),
               dlib ? "dlib" : "the face box", median);
-  // Measured with the default model: 0.09 of the inter-ocular distance from dlib; 0.15 is
-  // about a quarter of an eye's width, far off the face it would be > 0.5.
-  EXPECT_LT(median, dlib ? 0.15 : 0.5);
-  // Measured: at most 0.12 in any 250 frames; before tracks were checked against detections,
-  // the track on cap12 slid onto the chin from frame ~780 on: 0.31 there.
+  // Measured with the default models: 0.03 of the inter-ocular distance from dlib (the 2D
+  // landmark source: 0.07-0.08); 0.08 is about an eighth of an eye's width, far off the face
+  // it would be > 0.5.
+  EXPECT_LT(median, dlib ? 0.08 : 0.5);
+  // Measured: at most 0.04 in any 250 frames; the DDE model of 16 Dec that drifted (its
+  // displacements absorbed the head's turns) reached 0.30 in one of them.
   for (auto& [window, values] : windows) {
     std::sort(values.begin(), values.end());
-    EXPECT_LT(values[values.size() / 2], 0.2) << clip << ", frames " << 250 * window << "-" << 250 * window + 249;
+    EXPECT_LT(values[values.size() / 2], 0.1) << clip << ", frames " << 250 * window << "-" << 250 * window + 249;
   }
 }
 

@@ -76,6 +76,7 @@ int runEval(const std::vector<std::string>& args) {
                 "regressed from there; its predictions are the ones written to PRED_DIR");
   parser.option("dde-passes", "N", "DDE regressions per face, each starting from the previous one", "2");
   parser.option("dde-guesses", "N", "DDE guesses K (default: the DDE model's)");
+  parser.option("dde-stages", "N", "run only the first N stages of the DDE regressor (default: all)");
   parser.option("face-model", "FILE", "face model for --dde (default: the one `dde model build` wrote)", "");
   parser.flag("no-dlib", "skip the dlib peer");
   if (auto status = parser.parse(args)) return *status;
@@ -93,7 +94,7 @@ int runEval(const std::vector<std::string>& args) {
     return 2;
   }
   const int guesses = parseCount(parser, "guesses"), stages = parseCount(parser, "stages");
-  const int ddeGuesses = parseCount(parser, "dde-guesses");
+  const int ddeGuesses = parseCount(parser, "dde-guesses"), ddeStages = parseCount(parser, "dde-stages");
   const bool detect = boxMode == "detect";
   const int passes = parser.has("passes") ? parseCount(parser, "passes") : (detect ? 2 : 1);
   if (passes > 1 && stages > 0) {
@@ -168,7 +169,7 @@ int runEval(const std::vector<std::string>& args) {
         tracking::ShapeVector shape{fit.expression, fit.pose, fit.displacement.transpose()};
         regression::DdeModel::Result result;
         for (int pass = 0; pass < ddePasses; ++pass) {
-          result = ddeModel->regress(gray, shape, meanUser, camera, ddeGuesses, stages);
+          result = ddeModel->regress(gray, shape, meanUser, camera, ddeGuesses, ddeStages);
           shape = result.shape;
         }
         written = result.landmarks.transpose();
