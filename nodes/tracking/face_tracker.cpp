@@ -151,9 +151,10 @@ FaceTracker::Step FaceTracker::step(Track& track, const cv::Mat& gray, std::int6
   // that grows with the head's pose.
   const std::deque<double>& history = track.displacementHistory;
   if (options_.source == LandmarkSource::Dde && track.spikeFrames == 0) {
-    if (static_cast<int>(history.size()) >= options_.spikeHistory / 2) {
+    if (!history.empty() && static_cast<int>(history.size()) >= options_.spikeHistory / 2) {
       const double usual = median(history);
-      const double before = *std::max_element(history.end() - options_.settledFrames, history.end());
+      const auto settled = std::min<std::ptrdiff_t>(std::max(options_.settledFrames, 1), std::ssize(history));
+      const double before = *std::max_element(history.end() - settled, history.end());
       if (displacement > options_.newUserSpike * usual && before < options_.newUserSettled * usual) {
         track.spikeBase = usual;
         track.spikeFrames = 1;
