@@ -12,9 +12,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "framework/graph.h"
 #include "framework/paths.h"
-#include "framework/runtime.h"
+#include "tests/tracking/graph_run.h"
 
 namespace dde {
 namespace {
@@ -46,13 +45,8 @@ TEST(MultiUser, TwoPeopleSideBySideKeepTheirTracks) {
   fs::create_directories(folder);
   const fs::path video = makeComposite(folder);
   const fs::path out = folder / "tracks.jsonl";
-  const GraphLoadResult loaded = loadGraph(
-      "graphs/multi_user.yaml", {"source.path=" + video.string(), "record.path=" + out.string(),
-                                 "overlay.path=" + (folder / "overlay.mp4").string()});
-  ASSERT_TRUE(loaded.ok()) << (loaded.errors.empty() ? "" : loaded.errors.front().message);
-  GraphRunner runner(loaded.graph);
-  const RunResult result = runner.run();
-  ASSERT_TRUE(result.ok) << result.error;
+  ASSERT_TRUE(runGraph("graphs/multi_user.yaml", {"source.path=" + video.string(), "record.path=" + out.string(),
+                                                  "overlay.path=" + (folder / "overlay.mp4").string()}));
 
   cv::VideoCapture probe(video.string());
   const double middle = probe.get(cv::CAP_PROP_FRAME_WIDTH) / 2;

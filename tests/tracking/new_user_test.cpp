@@ -12,9 +12,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "framework/graph.h"
 #include "framework/paths.h"
-#include "framework/runtime.h"
+#include "tests/tracking/graph_run.h"
 
 namespace dde {
 namespace {
@@ -49,13 +48,9 @@ TEST(NewUser, TheSecondPersonGetsANewUserOnTheSameTrack) {
   const fs::path video = folder / "two_people_in_turn.avi";
   const int cut = makeConcatenation(video);
   const fs::path out = folder / "tracks.jsonl";
-  const GraphLoadResult loaded = loadGraph(
-      "graphs/video.yaml", {"source.path=" + video.string(), "record.path=" + out.string(),
-                            "csv.path=" + (folder / "tracks.csv").string(), "overlay.path=" + (folder / "overlay.mp4").string()});
-  ASSERT_TRUE(loaded.ok()) << (loaded.errors.empty() ? "" : loaded.errors.front().message);
-  GraphRunner runner(loaded.graph);
-  const RunResult result = runner.run();
-  ASSERT_TRUE(result.ok) << result.error;
+  ASSERT_TRUE(runGraph("graphs/video.yaml", {"source.path=" + video.string(), "record.path=" + out.string(),
+                                             "csv.path=" + (folder / "tracks.csv").string(),
+                                             "overlay.path=" + (folder / "overlay.mp4").string()}));
 
   std::ifstream in(out);
   int frames = 0, tracked = 0;

@@ -12,11 +12,10 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "framework/graph.h"
 #include "framework/paths.h"
-#include "framework/runtime.h"
 #include "nodes/detection/face_detector.h"
 #include "nodes/regression/dlib_peer.h"
+#include "tests/tracking/graph_run.h"
 
 namespace dde {
 namespace {
@@ -33,14 +32,9 @@ struct Recording {
 Recording runMainJob(const std::string& clip) {
   const fs::path folder = fs::temp_directory_path() / ("dde_video_graph_" + clip);
   const fs::path out = folder / "tracks.jsonl";
-  const GraphLoadResult loaded =
-      loadGraph("graphs/video.yaml", {"source.path=" + (dataDir() / "videos" / clip).string(),
-                                      "record.path=" + out.string(), "csv.path=" + (folder / "tracks.csv").string(),
-                                      "overlay.path=" + (folder / "overlay.mp4").string()});
-  EXPECT_TRUE(loaded.ok()) << (loaded.errors.empty() ? "" : loaded.errors.front().message);
-  GraphRunner runner(loaded.graph);
-  const RunResult result = runner.run();
-  EXPECT_TRUE(result.ok) << result.error;
+  EXPECT_TRUE(runGraph("graphs/video.yaml", {"source.path=" + (dataDir() / "videos" / clip).string(),
+                                             "record.path=" + out.string(), "csv.path=" + (folder / "tracks.csv").string(),
+                                             "overlay.path=" + (folder / "overlay.mp4").string()}));
 
   Recording recording;
   std::ifstream in(out);
