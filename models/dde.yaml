@@ -12,7 +12,7 @@ regressor:
   feature_sigma: 0.25     # as the 2D regressor (the paper gives none)
   shrinkage_beta: 1000    # ESR
   basis_dimension: 60     # per-stage target basis (195 coordinates -> 60): keeps the model < 25 MB
-  output_bits: 16
+  output_bits: 8           # int8 + a scale per fern: 12.9 MB, keeps models/ under 25 MB (4.96% vs 4.94% for int16)
   seed: 1
   threads: 2
 targets:
