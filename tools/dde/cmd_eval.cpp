@@ -74,7 +74,9 @@ int runEval(const std::vector<std::string>& args) {
                 "also evaluate this DDE regressor (models/dde.bin): the 2D landmarks are fitted with a shape "
                 "vector (mean identity; focal length 10 face sizes, the median of the training fits) and "
                 "regressed from there; its predictions are the ones written to PRED_DIR");
-  parser.option("dde-passes", "N", "DDE regressions per face, each starting from the previous one", "2");
+  parser.option("dde-passes", "N",
+                "DDE regressions per face, each starting from the previous one (measured: more passes are "
+                "less accurate on photos, models/dde.md)", "1");
   parser.option("dde-guesses", "N", "DDE guesses K (default: the DDE model's)");
   parser.option("dde-stages", "N", "run only the first N stages of the DDE regressor (default: all)");
   parser.option("face-model", "FILE", "face model for --dde (default: the one `dde model build` wrote)", "");
@@ -113,7 +115,7 @@ int runEval(const std::vector<std::string>& args) {
   std::optional<regression::DdeModel> ddeModel;
   std::optional<fitting::Fitter> fitter;
   std::shared_ptr<const face::LandmarkEvaluator> meanUser;
-  const int ddePasses = parser.has("dde-passes") ? parseCount(parser, "dde-passes") : 2;
+  const int ddePasses = parser.has("dde-passes") ? parseCount(parser, "dde-passes") : 1;
   if (parser.has("dde")) {
     const std::string path = parser.get("face-model");
     faceModel.emplace(face::FaceModel::load(path.empty() ? face::defaultModelPath() : fs::path(path)));
