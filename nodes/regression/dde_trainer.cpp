@@ -10,6 +10,7 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
+#include "nodes/regression/training_checkpoint.h"
 #include "nodes/regression/training_config_reader.h"
 
 namespace dde::regression {
@@ -170,21 +171,7 @@ DdeModel DdeTrainer::train(const fitting::FitCache& fits, const std::vector<cv::
     model.shapes.push_back(std::move(stored));
   }
 
-  BoostedRegressor partial;
-  if (!checkpoint.empty() && std::filesystem::exists(checkpoint)) {
-    try {
-      auto saved = DdeModel::load(checkpoint);
-      if (saved.trainingFingerprint == fingerprint) {
-        partial = std::move(saved.regressor);
-        std::fprintf(stderr, "[train] resuming from %s after stage %zu\n", checkpoint.string().c_str(), partial.stages.size());
-      } else {
-        std::fprintf(stderr, "[train] ignoring checkpoint %s: made by another configuration or fit cache\n",
-                     checkpoint.string().c_str());
-      }
-    } catch (const BinaryFileError& e) {
-      std::fprintf(stderr, "[train] ignoring unusable checkpoint: %s\n", e.what());
-    }
-  }
+  BoostedRegressor partial = resumableStages<DdeModel>(checkpoint, fingerprint, "fit cache");
 
   tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, config_.regressor.threads);
   auto samples = makeSamples(fits, model.scales);
@@ -215,15 +202,7 @@ DdeModel DdeTrainer::train(const fitting::FitCache& fits, const std::vector<cv::
     if (config_.regressor.progress)
       std::fprintf(stderr, "[train] stages %d-%d learn displacements only\n", stage + 1, regressorConfig.stages);
   };
-  model.regressor = trainer.train(
-      samples, std::move(partial),
-      [&](const BoostedRegressor& soFar, const StageReport&) {
-        if (checkpoint.empty()) return;
-        DdeModel snapshot = model;
-        snapshot.regressor = soFar;
-        snapshot.save(checkpoint);
-      },
-      retarget);
+  model.regressor = trainer.train(samples, std::move(partial), checkpointWriter(model, checkpoint), retarget);
   return model;
 }
 

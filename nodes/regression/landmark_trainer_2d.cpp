@@ -1,5 +1,6 @@
 #include "nodes/regression/landmark_trainer_2d.h"
 
+#include "nodes/regression/training_checkpoint.h"
 #include "nodes/regression/training_config_reader.h"
 
 #include <algorithm>
@@ -104,21 +105,7 @@ LandmarkModel2d LandmarkTrainer2d::train(const std::vector<LabelledImage>& image
     model.initialGuesses.push_back(normaliseToBox(points, boundingBox(points)));
   }
 
-  BoostedRegressor partial;
-  if (!checkpoint.empty() && std::filesystem::exists(checkpoint)) {
-    try {
-      auto saved = LandmarkModel2d::load(checkpoint);
-      if (saved.trainingFingerprint == fingerprint) {
-        partial = std::move(saved.regressor);
-        std::fprintf(stderr, "[train] resuming from %s after stage %zu\n", checkpoint.string().c_str(), partial.stages.size());
-      } else {
-        std::fprintf(stderr, "[train] ignoring checkpoint %s: made by another configuration or image set\n",
-                     checkpoint.string().c_str());
-      }
-    } catch (const BinaryFileError& e) {
-      std::fprintf(stderr, "[train] ignoring unusable checkpoint: %s\n", e.what());
-    }
-  }
+  BoostedRegressor partial = resumableStages<LandmarkModel2d>(checkpoint, fingerprint, "image set");
 
   std::vector<cv::Mat> grays;
   for (const auto& image : images) grays.push_back(image.gray);
@@ -128,12 +115,7 @@ LandmarkModel2d LandmarkTrainer2d::train(const std::vector<LabelledImage>& image
                  images.size(), samples.size(), config_.regressor.stages, config_.regressor.fernsPerStage,
                  config_.regressor.fernDepth, config_.regressor.featurePoints);
   RegressorTrainer trainer(config_.regressor, grays);
-  model.regressor = trainer.train(samples, std::move(partial), [&](const BoostedRegressor& soFar, const StageReport&) {
-    if (checkpoint.empty()) return;
-    LandmarkModel2d snapshot = model;
-    snapshot.regressor = soFar;
-    snapshot.save(checkpoint);
-  });
+  model.regressor = trainer.train(samples, std::move(partial), checkpointWriter(model, checkpoint));
   return model;
 }
 

@@ -181,6 +181,41 @@ TEST(DdeRegressor, TinyTrainingReducesTheErrorOfItsGuesses) {
   std::filesystem::remove(file);
 }
 
+TEST(DdeRegressor, ResumedTrainingEqualsAnUninterruptedRun) {
+  const auto& faces = fittedFaces();
+  if (faces.cache.faces.empty()) GTEST_SKIP() << "no data folder " << dataDir();
+  auto config = tinyDdeConfig();
+  config.regressor.fernsPerStage = 10;
+  const DdeTrainer trainer(config, testModel());
+  const auto checkpoint = testing::temporaryPath("dde_resume.checkpoint");
+  std::filesystem::remove(checkpoint);
+  const DdeModel uninterrupted = trainer.train(faces.cache, faces.images, checkpoint);
+  // An "interrupted" run: its checkpoint lost the last stage.
+  DdeModel interrupted = DdeModel::load(checkpoint);
+  ASSERT_EQ(interrupted.regressor.stages.size(), static_cast<std::size_t>(config.regressor.stages));
+  interrupted.regressor.stages.pop_back();
+  interrupted.save(checkpoint);
+  ::testing::internal::CaptureStderr();
+  const DdeModel resumed = trainer.train(faces.cache, faces.images, checkpoint);
+  EXPECT_NE(::testing::internal::GetCapturedStderr().find("resuming from " + checkpoint.string() + " after stage " +
+                                                        std::to_string(config.regressor.stages - 1)),
+            std::string::npos);
+  const auto a = testing::temporaryPath("dde_resumed.bin"), b = testing::temporaryPath("dde_uninterrupted.bin");
+  resumed.save(a);
+  uninterrupted.save(b);
+  EXPECT_EQ(testing::fileBytes(a), testing::fileBytes(b));
+  // A checkpoint of another configuration is ignored: the run starts over.
+  auto other = config;
+  other.regressor.seed += 1;
+  ::testing::internal::CaptureStderr();
+  const DdeModel fresh = DdeTrainer(other, testModel()).train(faces.cache, faces.images, checkpoint);
+  EXPECT_NE(::testing::internal::GetCapturedStderr().find("ignoring checkpoint"), std::string::npos);
+  fresh.save(a);
+  EXPECT_NE(testing::fileBytes(a), testing::fileBytes(b));
+  EXPECT_EQ(fresh.regressor.stages.size(), static_cast<std::size_t>(config.regressor.stages));
+  for (const auto& file : {checkpoint, a, b}) std::filesystem::remove(file);
+}
+
 TEST(DdeRegressor, RuntimeRegressionStartsFromThePreviousFrame) {
   const auto& faces = fittedFaces();
   if (faces.cache.faces.empty()) GTEST_SKIP() << "no data folder " << dataDir();

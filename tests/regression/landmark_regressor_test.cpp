@@ -51,6 +51,13 @@ std::filesystem::path temporaryPath(const std::string& name) {
   return std::filesystem::path(DDE_BINARY_DIR) / "test_output" / name;
 }
 
+std::string fileBytes(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 namespace {
 
 #define REQUIRE_DATA()                                                            \
@@ -72,12 +79,6 @@ Errors meanErrors(const LandmarkModel2d& model, const std::vector<LabelledImage>
   return e;
 }
 
-std::string fileBytes(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 TEST(LandmarkRegressor, ReducesTheErrorOfItsGuessesOnTrainingFaces) {
   REQUIRE_DATA();

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "nodes/dataset/dataset.h"
@@ -21,5 +22,8 @@ LandmarkTrainingConfig tinyConfig();
 const LandmarkModel2d& tinyModel();
 
 std::filesystem::path temporaryPath(const std::string& name);
+
+// The whole file, for byte-for-byte comparisons of model files.
+std::string fileBytes(const std::filesystem::path& file);
 
 }  // namespace dde::regression::testing
