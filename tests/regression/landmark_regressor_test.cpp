@@ -79,7 +79,6 @@ Errors meanErrors(const LandmarkModel2d& model, const std::vector<LabelledImage>
   return e;
 }
 
-
 TEST(LandmarkRegressor, ReducesTheErrorOfItsGuessesOnTrainingFaces) {
   REQUIRE_DATA();
   const auto& model = tinyModel();

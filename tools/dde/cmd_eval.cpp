@@ -35,8 +35,9 @@ struct MethodResult {
   int runs = 0;
 };
 
+// The option's value, or its declared default; −1 when it has neither.
 int parseCount(const cli::ArgParser& parser, const std::string& name) {
-  if (!parser.has(name)) return -1;
+  if (!parser.has(name) && parser.get(name).empty()) return -1;
   try {
     const int value = std::stoi(parser.get(name));
     if (value >= 1) return value;
@@ -115,7 +116,7 @@ int runEval(const std::vector<std::string>& args) {
   std::optional<regression::DdeModel> ddeModel;
   std::optional<fitting::Fitter> fitter;
   std::shared_ptr<const face::LandmarkEvaluator> meanUser;
-  const int ddePasses = parser.has("dde-passes") ? parseCount(parser, "dde-passes") : 1;
+  const int ddePasses = parseCount(parser, "dde-passes");
   if (parser.has("dde")) {
     const std::string path = parser.get("face-model");
     faceModel.emplace(face::FaceModel::load(path.empty() ? face::defaultModelPath() : fs::path(path)));
