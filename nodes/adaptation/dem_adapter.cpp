@@ -26,39 +26,6 @@ Eigen::Map<const Eigen::VectorXd> flatten(const Eigen::Matrix2Xd& image) {
   return Eigen::Map<const Eigen::VectorXd>(image.data(), image.size());
 }
 
-// The vertex choice the solve works with: each labelled contour point bound to the nearest
-// point of the projected silhouette, as fitting::Fitter does with slidingContour (the model's
-// own arc-length sampling of the silhouette jumps by many pixels for a tiny turn, which no
-// descent method can follow; measured here: re-selecting it between rounds raised the energy
-// and stalled f 7% short). Same method as fitting.cpp's FitRun::fittingBindings.
-face::LandmarkBindings slidingBindings(const face::LandmarkEvaluator& evaluator, const fitting::ShapeFit& shape,
-                                       const face::Camera& camera, const dataset::Landmarks& points) {
-  face::LandmarkBindings bindings = evaluator.bindings(shape.expression, shape.pose, camera);
-  std::vector<int> chain;  // the silhouette as the chain of the vertices the samples lie between
-  for (int k = 0; k < face::kContourLandmarkCount; ++k)
-    for (int vertex : bindings[k].vertex)
-      if (chain.empty() || chain.back() != vertex) chain.push_back(vertex);
-  if (chain.size() < 2 || chain.size() > static_cast<std::size_t>(face::kLandmarkCount)) return bindings;
-  face::LandmarkBindings probe = bindings;
-  for (std::size_t c = 0; c < chain.size(); ++c) probe[c] = {{chain[c], chain[c]}, 0.0};
-  const Eigen::Matrix2Xd projected = evaluator.evaluate(shape.expression, shape.pose, camera, &probe).image;
-  for (int k = 0; k < face::kContourLandmarkCount; ++k) {
-    const Eigen::Vector2d target = points.row(k).transpose();
-    double bestDistance = std::numeric_limits<double>::infinity();
-    for (std::size_t c = 0; c + 1 < chain.size(); ++c) {
-      const Eigen::Vector2d a = projected.col(c), b = projected.col(c + 1);
-      const double length2 = (b - a).squaredNorm();
-      const double t = length2 > 0 ? std::clamp((target - a).dot(b - a) / length2, 0.0, 1.0) : 0.0;
-      const double distance = (a + t * (b - a) - target).squaredNorm();
-      if (distance < bestDistance) {
-        bestDistance = distance;
-        bindings[k] = {{chain[c], chain[c + 1]}, t};
-      }
-    }
-  }
-  return bindings;
-}
-
 // The re-fit's options: the adapter's σ, the rest fitting's defaults.
 fitting::FitOptions refitOptions(const AdapterOptions& options) {
   fitting::FitOptions fit;
@@ -128,11 +95,15 @@ void DemAdapter::adapt() {
   ++calibration_.steps;
 }
 
+// The solve works with the fit's sliding contour (fitting::slidingContourBindings), not the
+// model's own arc-length sampling: measured here, re-selecting that between rounds raised the
+// energy and stalled f 7% short.
 void DemAdapter::rebindContours() {
   const face::LandmarkEvaluator evaluator(model_, calibration_.identity);
   for (Keyframe& keyframe : keyframes_)
-    keyframe.solved.bindings = slidingBindings(evaluator, keyframe.solved,
-                                               {calibration_.focal, keyframe.image.principalPoint}, keyframe.image.points);
+    keyframe.solved.bindings =
+        fitting::slidingContourBindings(evaluator, keyframe.solved.expression, keyframe.solved.pose,
+                                        {calibration_.focal, keyframe.image.principalPoint}, keyframe.image.points);
 }
 
 double DemAdapter::keyframeEnergy(const face::LandmarkEvaluator& evaluator, const Keyframe& keyframe,

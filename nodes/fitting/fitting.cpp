@@ -130,39 +130,12 @@ class FitRun {
     return data + expressionWeight(i) * image.expression.squaredNorm() + sparsityWeight(i) * image.expression.sum();
   }
 
-  // The vertex choice the fit works with for this pose. The model's own (silhouette sampled
-  // at fixed arc-length fractions) when sliding is off; with sliding, each labelled contour
-  // point is bound to the nearest point of the projected silhouette instead, so where a
-  // landmark sits along the jaw line — which annotators place loosely and the arc-length
-  // sampling moves in jumps — does not pull the pose (the silhouette's shape still does).
+  // The vertex choice the fit works with for this pose: the model's own when sliding is off,
+  // else slidingContourBindings (fitting.h).
   face::LandmarkBindings fittingBindings(int i, const ImageState& image, double focal) const {
     const auto cam = camera(i, focal);
-    face::LandmarkBindings bindings = evaluator_.bindings(image.expression, image.pose, cam);
-    if (!sliding_) return bindings;
-    // The silhouette as the chain of the vertices the contour samples lie between, in order.
-    std::vector<int> chain;
-    for (int k = 0; k < kFirstInternal; ++k)
-      for (int vertex : bindings[k].vertex)
-        if (chain.empty() || chain.back() != vertex) chain.push_back(vertex);
-    if (chain.size() < 2 || chain.size() > static_cast<std::size_t>(kPoints)) return bindings;
-    face::LandmarkBindings probe = bindings;
-    for (std::size_t c = 0; c < chain.size(); ++c) probe[c] = {{chain[c], chain[c]}, 0.0};
-    const Eigen::Matrix2Xd projected = evaluator_.evaluate(image.expression, image.pose, cam, &probe).image;
-    for (int k = 0; k < kFirstInternal; ++k) {
-      const Eigen::Vector2d target = images_[i].points.row(k).transpose();
-      double bestDistance = std::numeric_limits<double>::infinity();
-      for (std::size_t c = 0; c + 1 < chain.size(); ++c) {
-        const Eigen::Vector2d a = projected.col(c), b = projected.col(c + 1);
-        const double length2 = (b - a).squaredNorm();
-        const double t = length2 > 0 ? std::clamp((target - a).dot(b - a) / length2, 0.0, 1.0) : 0.0;
-        const double distance = (a + t * (b - a) - target).squaredNorm();
-        if (distance < bestDistance) {
-          bestDistance = distance;
-          bindings[k] = {{chain[c], chain[c + 1]}, t};
-        }
-      }
-    }
-    return bindings;
+    if (!sliding_) return evaluator_.bindings(image.expression, image.pose, cam);
+    return slidingContourBindings(evaluator_, image.expression, image.pose, cam, images_[i].points);
   }
 
   double identityEnergy(const Eigen::VectorXd& identity) const {
@@ -527,6 +500,36 @@ ShapeFit Fitter::fitShape(const Observation& image, const Eigen::VectorXd& ident
   state.images = {ImageState{start->expression, start->pose, start->bindings}};
   run.fitAtFocal(state, focal, false, false);
   return run.shapeFit(0, state.images[0], focal);
+}
+
+face::LandmarkBindings slidingContourBindings(const face::LandmarkEvaluator& evaluator, const Eigen::VectorXd& expression,
+                                              const face::RigidPose& pose, const face::Camera& camera,
+                                              const dataset::Landmarks& points) {
+  face::LandmarkBindings bindings = evaluator.bindings(expression, pose, camera);
+  // The silhouette as the chain of the vertices the contour samples lie between, in order.
+  std::vector<int> chain;
+  for (int k = 0; k < kFirstInternal; ++k)
+    for (int vertex : bindings[k].vertex)
+      if (chain.empty() || chain.back() != vertex) chain.push_back(vertex);
+  if (chain.size() < 2 || chain.size() > static_cast<std::size_t>(kPoints)) return bindings;
+  face::LandmarkBindings probe = bindings;
+  for (std::size_t c = 0; c < chain.size(); ++c) probe[c] = {{chain[c], chain[c]}, 0.0};
+  const Eigen::Matrix2Xd projected = evaluator.evaluate(expression, pose, camera, &probe).image;
+  for (int k = 0; k < kFirstInternal; ++k) {
+    const Eigen::Vector2d target = points.row(k).transpose();
+    double bestDistance = std::numeric_limits<double>::infinity();
+    for (std::size_t c = 0; c + 1 < chain.size(); ++c) {
+      const Eigen::Vector2d a = projected.col(c), b = projected.col(c + 1);
+      const double length2 = (b - a).squaredNorm();
+      const double t = length2 > 0 ? std::clamp((target - a).dot(b - a) / length2, 0.0, 1.0) : 0.0;
+      const double distance = (a + t * (b - a) - target).squaredNorm();
+      if (distance < bestDistance) {
+        bestDistance = distance;
+        bindings[k] = {{chain[c], chain[c + 1]}, t};
+      }
+    }
+  }
+  return bindings;
 }
 
 Eigen::VectorXd mirrorExpression(const face::FaceModel& model, const Eigen::VectorXd& expression) {

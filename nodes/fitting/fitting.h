@@ -119,6 +119,17 @@ class Fitter {
   FitOptions options_;
 };
 
+// The contour vertex choice a fit works with (FitOptions::slidingContour, and the DEM
+// adapter's re-fits): the model's own choice for this pose, then each labelled contour point
+// (rows 0-16 of `points`) bound to the nearest point of the projected silhouette (the chain of
+// the vertices the model's samples lie between). Where a landmark sits along the jaw line —
+// annotators place it loosely, and the model's arc-length sampling jumps by many pixels for a
+// tiny turn, which no descent method can follow — then does not pull the pose; the
+// silhouette's shape still does.
+face::LandmarkBindings slidingContourBindings(const face::LandmarkEvaluator& evaluator, const Eigen::VectorXd& expression,
+                                              const face::RigidPose& pose, const face::Camera& camera,
+                                              const dataset::Landmarks& points);
+
 // The fit of the mirrored image (x → width−1−x, principal point mirrored the same way)
 // expressed from a fit of the original: the expression with _L/_R swapped and the pose
 // reflected in the camera's x = 0 plane (R → M·R·M, t → M·t, M = diag(−1, 1, 1)). The

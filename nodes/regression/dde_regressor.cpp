@@ -75,6 +75,10 @@ double faceScale(const face::Camera& camera, const tracking::ShapeVector& shape)
   return camera.focal / std::max(shape.pose.translation.z(), 1.0);
 }
 
+face::Camera stillPhotoCamera(const cv::Rect2d& faceBox, const cv::Size& image) {
+  return {10.0 * std::max(faceBox.width, faceBox.height), {0.5 * (image.width - 1), 0.5 * (image.height - 1)}};
+}
+
 namespace {
 // S = Π(R·model + t) + D for the model points B(u)·e.
 Eigen::Matrix2Xd projectedLandmarks(const Eigen::Matrix3Xd& model, const face::Camera& camera,

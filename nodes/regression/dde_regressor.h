@@ -133,4 +133,9 @@ class DdeModel {
 // The face's pixels per centimetre, s = f / t_z.
 double faceScale(const face::Camera& camera, const tracking::ShapeVector& shape);
 
+// The camera a DDE regression of a still photo assumes, with no video to adapt it from: focal
+// length 10 face sizes (the larger side of `faceBox`; the median of the training fits),
+// principal point at the image centre.
+face::Camera stillPhotoCamera(const cv::Rect2d& faceBox, const cv::Size& image);
+
 }  // namespace dde::regression

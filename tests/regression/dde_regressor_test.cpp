@@ -32,8 +32,8 @@ struct FittedFaces {
   std::vector<cv::Mat> images;
 };
 
-// The first `count` training faces, fitted under a fixed focal length (10 face sizes, the
-// median of the real fit cache) to keep the test fast; no mirrors.
+// The first 24 training faces, fitted under a fixed camera (stillPhotoCamera) to keep
+// the test fast; no mirrors.
 const FittedFaces& fittedFaces() {
   static const FittedFaces faces = [] {
     FittedFaces result;
@@ -46,11 +46,11 @@ const FittedFaces& fittedFaces() {
     result.cache.expressionCount = model.expressionCount();
     for (const auto& face : train) {
       cv::Mat gray = cv::imread(face.image.string(), cv::IMREAD_GRAYSCALE);
-      const Eigen::Vector2d extent = face.points.colwise().maxCoeff() - face.points.colwise().minCoeff();
+      const face::Camera camera = stillPhotoCamera(boundingBox(face.points), gray.size());
       fitting::FitOptions options;
-      options.focal = 10 * extent.maxCoeff();
+      options.focal = camera.focal;
       const fitting::Fitter fitter(model, options);
-      fitting::Observation observation{face.points, {0.5 * (gray.cols - 1), 0.5 * (gray.rows - 1)}};
+      fitting::Observation observation{face.points, camera.principalPoint};
       const fitting::Fit fit = fitter.fit(observation);
       fitting::FittedFace fitted;
       fitted.name = face.name;

@@ -81,8 +81,7 @@ const DdeFixture& ddeFixture() {
     for (const auto& face : faces) {
       DdeFixture::Frame frame;
       frame.gray = cv::imread(face.image.string(), cv::IMREAD_GRAYSCALE);
-      const cv::Rect2d box = regression::boundingBox(face.points);
-      frame.camera = {10 * std::max(box.width, box.height), {0.5 * (frame.gray.cols - 1), 0.5 * (frame.gray.rows - 1)}};
+      frame.camera = regression::stillPhotoCamera(regression::boundingBox(face.points), frame.gray.size());
       const auto fit = fitter.fitShape({face.points, frame.camera.principalPoint}, fx.user->identity(), frame.camera.focal);
       frame.previous = {fit.expression, fit.pose, fit.displacement.transpose()};
       fx.frames.push_back(frame);

@@ -165,9 +165,7 @@ int runEval(const std::vector<std::string>& args) {
       regression::Points2d written = predicted;
       if (ddeModel) {
         const auto ddeBegin = Clock::now();
-        const cv::Rect2d fitted = regression::boundingBox(predicted);
-        const face::Camera camera{10.0 * std::max(fitted.width, fitted.height),
-                                  {0.5 * (gray.cols - 1), 0.5 * (gray.rows - 1)}};
+        const face::Camera camera = regression::stillPhotoCamera(regression::boundingBox(predicted), gray.size());
         const fitting::ShapeFit fit = fitter->fitShape({predicted, camera.principalPoint}, meanUser->identity(), camera.focal);
         tracking::ShapeVector shape{fit.expression, fit.pose, fit.displacement.transpose()};
         regression::DdeModel::Result result;
