@@ -17,6 +17,18 @@ namespace dde::tracking {
 inline constexpr int kLandmarkCount = 68;
 using Landmarks2d = Eigen::Matrix<double, kLandmarkCount, 2>;  // row k = (x, y) pixels
 
+// One eye's gaze: where its pupil was found in the image and the eyeball's rotation relative
+// to the head. Yaw and pitch are in the head's (model) frame: yaw > 0 turns the eye towards
+// the subject's left (model +x), pitch > 0 turns it up (model −y); (0, 0) looks straight out
+// of the face. `found` is false when no pupil was located (a closed eye, a face too small):
+// the angles are then 0.
+struct EyeGaze {
+  bool found = false;
+  Eigen::Vector2d pupil = Eigen::Vector2d::Zero();  // image pixels
+  double yaw = 0;                                    // radians
+  double pitch = 0;                                  // radians
+};
+
 struct FaceTrack {
   int id = 0;                        // stable while the same person stays tracked
   std::uint64_t user = 0;            // whose identity: changes when a new user is detected
@@ -26,6 +38,7 @@ struct FaceTrack {
   double focal = 0;                  // pixels
   std::array<double, face::kArkitCount> blendshapes{};  // order of face::arkitNames()
   bool keyframe = false;             // chosen as a representative frame for adaptation
+  EyeGaze leftEye, rightEye;         // the subject's left (landmarks 42-47) and right (36-41) eye
 };
 
 struct FaceTracks {
