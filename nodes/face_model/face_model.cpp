@@ -7,6 +7,10 @@
 #include <cstdint>
 #include <cstdlib>
 #include <limits>
+#include <numbers>
+#include <tuple>
+#include <Eigen/Geometry>
+#include <Eigen/QR>
 #include <unordered_map>
 
 #include "framework/paths.h"
@@ -80,7 +84,93 @@ std::vector<int> mirrorMap(const Eigen::Matrix3Xd& vertices) {
   return mirror;
 }
 
+// Centre and radius of the sphere through the columns of points (linear least squares:
+// |p|² = 2 c·p + (r² - |c|²)).
+std::pair<Eigen::Vector3d, double> fitSphere(const Eigen::Matrix3Xd& points) {
+  Eigen::MatrixXd a(points.cols(), 4);
+  Eigen::VectorXd b(points.cols());
+  for (Eigen::Index k = 0; k < points.cols(); ++k) {
+    a.row(k) << 2 * points.col(k).transpose(), 1.0;
+    b[k] = points.col(k).squaredNorm();
+  }
+  const Eigen::Vector4d x = a.colPivHouseholderQr().solve(b);
+  const Eigen::Vector3d centre = x.head<3>();
+  return {centre, std::sqrt(std::max(0.0, x[3] + centre.squaredNorm()))};
+}
+
+// The unit direction from centre to the mean of the share of points farthest from it: the
+// cornea's apex of an eyeball shell.
+Eigen::Vector3d corneaDirection(const Eigen::Matrix3Xd& points, const Eigen::Vector3d& centre, double share) {
+  std::vector<std::pair<double, int>> byDistance;
+  for (Eigen::Index k = 0; k < points.cols(); ++k)
+    byDistance.emplace_back(-(points.col(k) - centre).norm(), static_cast<int>(k));
+  const auto count = std::max<std::size_t>(1, static_cast<std::size_t>(share * byDistance.size()));
+  std::partial_sort(byDistance.begin(), byDistance.begin() + count, byDistance.end());
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < count; ++k) sum += (points.col(byDistance[k].second) - centre).normalized();
+  return sum.normalized();
+}
+
+// One eyeball shell of the neutral mesh (model space): its vertices, triangles wound
+// outwards, and the centre and radius of the sclera, the shell without its cornea bulge.
+Eyeball eyeballFrom(const Eigen::Matrix3Xd& neutral, const std::vector<std::vector<int>>& polygons,
+                    const ict::EyeballPart& part) {
+  using namespace ict;
+  Eyeball eye;
+  const Eigen::Matrix3Xd points = neutral.middleCols(part.firstVertex, kEyeballVertexCount);
+  eye.vertices = points.cast<float>();
+  // First guess over the whole shell, then refit to the vertices well away from the cornea.
+  Eigen::Vector3d centre;
+  double radius = 0;
+  std::tie(centre, radius) = fitSphere(points);
+  Eigen::Vector3d forward = corneaDirection(points, centre, 0.1);
+  std::vector<int> sclera;
+  for (int k = 0; k < kEyeballVertexCount; ++k)
+    if ((points.col(k) - centre).normalized().dot(forward) < std::cos(45.0 * std::numbers::pi / 180)) sclera.push_back(k);
+  std::tie(centre, radius) = fitSphere(points(Eigen::all, sclera));
+  forward = corneaDirection(points, centre, 0.05);
+  eye.centre = centre.cast<float>();
+  eye.forward = forward.cast<float>();
+  eye.radius = static_cast<float>(radius);
+  std::vector<Eigen::Vector3i> triangles;
+  for (int p = 0; p < kEyeballPolygonCount; ++p) {
+    const auto& polygon = polygons[part.firstPolygon + p];
+    for (int v : polygon)
+      if (v < part.firstVertex || v >= part.firstVertex + kEyeballVertexCount)
+        throw ModelError("an eyeball polygon of the ICT neutral mesh uses vertex " + std::to_string(v) +
+                         " outside its eyeball (unexpected topology).");
+    for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
+      Eigen::Vector3i t(polygon[0] - part.firstVertex, polygon[k] - part.firstVertex, polygon[k + 1] - part.firstVertex);
+      const Eigen::Vector3d a = points.col(t[0]), b = points.col(t[1]), c = points.col(t[2]);
+      if ((b - a).cross(c - a).dot((a + b + c) / 3 - centre) < 0) std::swap(t[1], t[2]);
+      triangles.push_back(t);
+    }
+  }
+  eye.triangles.resize(3, static_cast<Eigen::Index>(triangles.size()));
+  for (std::size_t t = 0; t < triangles.size(); ++t) eye.triangles.col(t) = triangles[t];
+  return eye;
+}
+
 }  // namespace
+
+Eigen::Matrix3d eyeRotation(double yaw, double pitch) {
+  return (Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+Eigen::Vector3f FaceModel::eyeballCentre(EyeSide side, const Eigen::VectorXd& u) const {
+  checkSizes(u, {});
+  const Eyeball& eye = eyeball(side);
+  Eigen::Vector3f centre = eye.centre;
+  if (u.size() > 0) centre += eye.identityShift * u.cast<float>();
+  return centre;
+}
+
+Eigen::Matrix3Xf FaceModel::eyeballMesh(EyeSide side, const Eigen::VectorXd& u, double yaw, double pitch) const {
+  const Eyeball& eye = eyeball(side);
+  const Eigen::Matrix3f rotation = eyeRotation(yaw, pitch).cast<float>();
+  return (rotation * (eye.vertices.colwise() - eye.centre)).colwise() + eyeballCentre(side, u);
+}
 
 FaceModel FaceModel::build(const std::filesystem::path& ictFolder, int identityCount,
                            const Progress& progress) {
@@ -115,11 +205,14 @@ FaceModel FaceModel::build(const std::filesystem::path& ictFolder, int identityC
   };
 
   FaceModel model;
-  const ObjGeometry neutral = readObj(ictFolder / "generic_neutral_mesh.obj", kFaceVertexCount, kFacePolygonCount);
+  // The face area and, further on in the same file, the eyeball shells.
+  const ObjGeometry neutral = readObj(ictFolder / "generic_neutral_mesh.obj", kEyeballVertexEnd, kEyeballPolygonEnd);
   step();
-  model.neutral_ = toModelSpace(neutral.vertices).cast<float>();
+  const Eigen::Matrix3Xd neutralAll = toModelSpace(neutral.vertices);
+  model.neutral_ = neutralAll.leftCols(kFaceVertexCount).cast<float>();
   std::vector<Eigen::Vector3i> triangles;
-  for (const auto& polygon : neutral.polygons) {
+  for (int p = 0; p < kFacePolygonCount; ++p) {
+    const auto& polygon = neutral.polygons[p];
     for (int v : polygon)
       if (v < 0 || v >= kFaceVertexCount)
         throw ModelError("'" + (ictFolder / "generic_neutral_mesh.obj").string() +
@@ -131,15 +224,16 @@ FaceModel FaceModel::build(const std::filesystem::path& ictFolder, int identityC
   model.triangles_.resize(3, static_cast<Eigen::Index>(triangles.size()));
   for (std::size_t t = 0; t < triangles.size(); ++t) model.triangles_.col(t) = triangles[t];
 
-  const Eigen::Matrix3Xd neutralModel = toModelSpace(neutral.vertices);
-  auto readDelta = [&](const std::string& fileName) {
+  const Eigen::Matrix3Xd neutralModel = neutralAll.leftCols(kFaceVertexCount);
+  // The shape's deltas of the first vertexCount vertices (3·vertexCount rows).
+  auto readDelta = [&](const std::string& fileName, int vertexCount = kFaceVertexCount) {
     const auto file = ictFolder / fileName;
-    const ObjGeometry shape = readObj(file, kFaceVertexCount, 0);
+    const ObjGeometry shape = readObj(file, vertexCount, 0);
     if (shape.totalVertexCount != neutral.totalVertexCount)
       throw ModelError("OBJ file '" + file.string() + "' has " + std::to_string(shape.totalVertexCount) +
                        " vertices, but the neutral mesh has " + std::to_string(neutral.totalVertexCount) + ".");
     step();
-    const Eigen::Matrix3Xd delta = toModelSpace(shape.vertices) - neutralModel;
+    const Eigen::Matrix3Xd delta = toModelSpace(shape.vertices) - neutralAll.leftCols(vertexCount);
     return Eigen::VectorXd(delta.reshaped());
   };
 
@@ -156,11 +250,22 @@ FaceModel FaceModel::build(const std::filesystem::path& ictFolder, int identityC
     model.landmarkVertices_[k] = v;
   }
 
+  for (int side = 0; side < 2; ++side) {
+    model.eyeballs_[side] = eyeballFrom(neutralAll, neutral.polygons, kEyeballParts[side]);
+    model.eyeballs_[side].identityShift.resize(3, identityCount);
+  }
   model.identityBasis_.resize(3 * kFaceVertexCount, identityCount);
   std::vector<double> landmarkVariance;
   for (int i = 0; i < availableIdentities; ++i) {
-    const Eigen::VectorXd delta = readDelta(identityFileName(i));
-    if (i < identityCount) model.identityBasis_.col(i) = delta.cast<float>();
+    const Eigen::VectorXd all = readDelta(identityFileName(i), kEyeballVertexEnd);
+    const auto delta = all.head(3 * kFaceVertexCount);
+    if (i < identityCount) {
+      model.identityBasis_.col(i) = delta.cast<float>();
+      for (int side = 0; side < 2; ++side)
+        model.eyeballs_[side].identityShift.col(i) =
+            all.segment(3 * kEyeballParts[side].firstVertex, 3 * kEyeballVertexCount)
+                .reshaped(3, kEyeballVertexCount).rowwise().mean().cast<float>();
+    }
     // u_i ~ N(0,1): mode i adds |I_i|² (restricted to the landmarks) to the total variance.
     double variance = 0;
     for (int v : model.landmarkVertices_) variance += delta.segment<3>(3 * v).squaredNorm();

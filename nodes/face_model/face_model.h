@@ -16,6 +16,11 @@
 // camera-space point (X, Y, Z), Z > 0, projects to x = f·X/Z + cx, y = f·Y/Z + cy in pixels
 // (y down). The origin is ICT's (inside the head, behind the nose); units are centimetres.
 //
+// Eyeballs. Beside the face area the model carries ICT's two eyeballs (geometry parts "Eyeball
+// left/right": the outer shell with the cornea bulge, "Sclera" in ICT's eyeball details) as
+// rigid meshes for drawing: they sit behind the face area's eye openings and turn about their
+// centres by the tracked gaze (eyeRotation()). They take no part in landmarks or fitting.
+//
 // Files. FaceModel::build() reads an ICT-FaceKit folder (this project's
 // ../shared/data/ict-face-model or the original FaceXModel folder: only `v` and `f` lines of
 // the OBJ files are read) and save() writes a compact versioned binary file (".ddem") with a
@@ -57,6 +62,29 @@ std::filesystem::path defaultIctFolder();
 struct ContourLine {
   std::vector<int> vertices;
 };
+
+// The side of an eye, the subject's: left is model +x (landmarks 42-47), right is -x (36-41).
+enum class EyeSide { kLeft = 0, kRight = 1 };
+
+// One eyeball (see "Eyeballs" above), model space, mean identity. ICT's own iris mesh is a
+// textured inner shell under a transparent cornea, so a renderer without textures colours the
+// iris by the angle from `forward` instead (the cornea covers about 28° around it).
+struct Eyeball {
+  Eigen::Matrix3Xf vertices;      // 3 x n (ICT: 770 per eye)
+  Eigen::Matrix3Xi triangles;     // 3 x t, indices into vertices, wound outwards
+  Eigen::Vector3f centre = Eigen::Vector3f::Zero();   // of the sphere fitted to the sclera
+  Eigen::Vector3f forward = -Eigen::Vector3f::UnitZ();  // unit: centre to the cornea's apex at rest
+  float radius = 0;               // of the sclera sphere, cm
+  // The eyeball's translation per identity mode (3 x identityCount): the mean of ICT's
+  // identity deltas over its vertices, so it moves with the identity-deformed eye socket.
+  Eigen::Matrix3Xf identityShift;
+};
+
+// The eyeball rotation, model space, for a gaze yaw and pitch in radians in the convention of
+// tracking::EyeGaze (yaw > 0 towards the subject's left = +x, pitch > 0 up = -y): it takes the
+// straight-out direction -z to (sin yaw·cos pitch, -sin pitch, -cos yaw·cos pitch). It is
+// Ry(-yaw)·Rx(-pitch), turning first up/down, then sideways, with no roll.
+Eigen::Matrix3d eyeRotation(double yaw, double pitch);
 
 class FaceModel {
  public:
@@ -117,6 +145,14 @@ class FaceModel {
   // Per-vertex unit normals of a mesh with this model's triangles (outward, area-weighted).
   Eigen::Matrix3Xd vertexNormals(const Eigen::Matrix3Xd& vertices) const;
 
+  // The subject's left or right eyeball (see Eyeball).
+  const Eyeball& eyeball(EyeSide side) const { return eyeballs_[static_cast<int>(side)]; }
+  // An eyeball's vertices (3 x n, model space) for identity u (empty: mean identity), turned
+  // by eyeRotation(yaw, pitch) about its centre.
+  Eigen::Matrix3Xf eyeballMesh(EyeSide side, const Eigen::VectorXd& u, double yaw, double pitch) const;
+  // An eyeball's centre for identity u (empty: mean identity).
+  Eigen::Vector3f eyeballCentre(EyeSide side, const Eigen::VectorXd& u) const;
+
   // Fraction of the identity variance of the 68 landmark positions (frontal ones) that the
   // first n modes of the ICT folder explain, n = 1..100, measured at build time (u ~ N(0,1)
   // makes mode i's variance |I_i restricted to the landmarks|²); stored in the model file.
@@ -143,6 +179,7 @@ class FaceModel {
   std::array<double, kContourLandmarkCount> contourFractions_{};
   std::vector<int> mirrorVertex_;
   std::vector<double> landmarkVarianceExplained_;
+  std::array<Eyeball, 2> eyeballs_;  // EyeSide order
 
   // Vertices landmarks can use (internal ones and every contour candidate), their slot, and
   // the linearised area-weighted normals there: neutral (3 x C), per identity mode and per

@@ -13,6 +13,16 @@ namespace dde::face::ict {
 inline constexpr int kFaceVertexCount = 9409;
 inline constexpr int kFacePolygonCount = 9230;
 inline constexpr int kNarrowFaceVertexCount = 6706;
+// The eyeballs' outer shells (README "Eyeball Details": Sclera left / right), left = +x.
+struct EyeballPart {
+  int firstVertex, firstPolygon;
+};
+inline constexpr EyeballPart kEyeballParts[2] = {{21451, 21496}, {23021, 23094}};
+inline constexpr int kEyeballVertexCount = 770;
+inline constexpr int kEyeballPolygonCount = 800;
+// Vertices and polygons to read so both shells are in: up to the end of the right one.
+inline constexpr int kEyeballVertexEnd = 23021 + kEyeballVertexCount;    // 23791
+inline constexpr int kEyeballPolygonEnd = 23094 + kEyeballPolygonCount;  // 23894
 // ICT Face Model Light ships 100 identity modes.
 inline constexpr int kMaxIdentityCount = 100;
 

@@ -1,4 +1,4 @@
-// The binary model file (".ddem"): little-endian, version 1.
+// The binary model file (".ddem"): little-endian, version 2 (version 1 had no eyeballs).
 //
 //   "DDEFACE\0"  uint32 version
 //   uint32 vertexCount, triangleCount, identityCount, expressionCount
@@ -8,8 +8,11 @@
 //   int32 landmarks[68]          uint32 lineCount, per line uint32 n + int32[n]
 //   float64 contourFractions[17] int32 mirror[V]
 //   uint32 n + float64 landmarkVarianceExplained[n]
+//   uint32 eyeCount (2: left, right), per eye: uint32 n, t; float32 vertices[3n];
+//     int32 triangles[3t]; float32 centre[3], forward[3], radius; float32 identityShift[3 x N]
 //   uint64 checksum of every byte before it (FNV-1a over 64-bit words)
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -24,7 +27,7 @@ static_assert(std::endian::native == std::endian::little, "the model file is lit
 namespace {
 
 constexpr char kMagic[8] = {'D', 'D', 'E', 'F', 'A', 'C', 'E', '\0'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;
 
 std::uint64_t checksum(const char* data, std::size_t size) {
   std::uint64_t hash = 14695981039346656037ull;  // FNV-1a offset basis and prime
@@ -120,6 +123,17 @@ class FaceModelIo {
     w.bytes(model.mirrorVertex_.data(), sizeof(int) * model.mirrorVertex_.size());
     w.put(static_cast<std::uint32_t>(model.landmarkVarianceExplained_.size()));
     w.bytes(model.landmarkVarianceExplained_.data(), sizeof(double) * model.landmarkVarianceExplained_.size());
+    w.put(static_cast<std::uint32_t>(model.eyeballs_.size()));
+    for (const Eyeball& eye : model.eyeballs_) {
+      w.put(static_cast<std::uint32_t>(eye.vertices.cols()));
+      w.put(static_cast<std::uint32_t>(eye.triangles.cols()));
+      w.bytes(eye.vertices.data(), sizeof(float) * eye.vertices.size());
+      w.bytes(eye.triangles.data(), sizeof(int) * eye.triangles.size());
+      w.bytes(eye.centre.data(), sizeof(float) * 3);
+      w.bytes(eye.forward.data(), sizeof(float) * 3);
+      w.put(eye.radius);
+      w.bytes(eye.identityShift.data(), sizeof(float) * eye.identityShift.size());
+    }
     w.put(checksum(w.buffer().data(), w.buffer().size()));
 
     // Write beside the target and rename, so a reader never sees half a file.
@@ -203,6 +217,30 @@ class FaceModelIo {
     r.bytes(model.mirrorVertex_.data(), sizeof(int) * model.mirrorVertex_.size());
     model.landmarkVarianceExplained_.resize(r.count(1000, "variance table size"));
     r.bytes(model.landmarkVarianceExplained_.data(), sizeof(double) * model.landmarkVarianceExplained_.size());
+    if (r.count(1000, "eyeball count") != model.eyeballs_.size()) r.fail("does not hold two eyeballs");
+    for (Eyeball& eye : model.eyeballs_) {
+      const auto eyeVertices = r.count(kLimit, "eyeball vertex count");
+      const auto eyeTriangles = r.count(kLimit, "eyeball triangle count");
+      if (eyeVertices == 0 || eyeTriangles == 0) r.fail("has an empty eyeball");
+      r.expect(3ull * eyeVertices, sizeof(float));
+      eye.vertices.resize(3, eyeVertices);
+      r.bytes(eye.vertices.data(), sizeof(float) * eye.vertices.size());
+      r.expect(3ull * eyeTriangles, sizeof(int));
+      eye.triangles.resize(3, eyeTriangles);
+      r.bytes(eye.triangles.data(), sizeof(int) * eye.triangles.size());
+      r.bytes(eye.centre.data(), sizeof(float) * 3);
+      r.bytes(eye.forward.data(), sizeof(float) * 3);
+      eye.radius = r.get<float>();
+      r.expect(3ull * identityCount, sizeof(float));
+      eye.identityShift.resize(3, identityCount);
+      r.bytes(eye.identityShift.data(), sizeof(float) * eye.identityShift.size());
+      for (Eigen::Index i = 0; i < eye.triangles.size(); ++i)
+        if (eye.triangles.data()[i] < 0 || static_cast<std::uint32_t>(eye.triangles.data()[i]) >= eyeVertices)
+          r.fail("has an eyeball triangle with an invalid vertex");
+      if (!(std::abs(eye.forward.norm() - 1) < 1e-3f) || !(eye.radius > 0) || !eye.centre.allFinite() ||
+          !eye.vertices.allFinite() || !eye.identityShift.allFinite())
+        r.fail("has an implausible eyeball");
+    }
     if (!r.atEnd()) r.fail("has unexpected bytes after its data");
 
     // The checksum says the bytes are as written; these say the writer was sane.

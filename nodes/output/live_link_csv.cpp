@@ -90,6 +90,12 @@ std::array<double, 3> headYawPitchRoll(const Eigen::Quaterniond& rotation) {
   return {std::atan2(r(0, 2), r(2, 2)), pitch, std::atan2(r(1, 0), r(1, 1))};
 }
 
+std::array<double, 3> eyeYawPitchRoll(const tracking::EyeGaze& eye) {
+  // headYawPitchRoll of face::eyeRotation(yaw, pitch) = Ry(-yaw)·Rx(-pitch): exactly this.
+  if (!eye.found) return {0, 0, 0};
+  return {-eye.yaw + 0.0, -eye.pitch + 0.0, 0};  // + 0.0: no "-0" in the file
+}
+
 std::string liveLinkRow(const tracking::FaceTrack& face, double seconds, int fps) {
   static const std::array<int, face::kArkitCount> arkitOf = columnToArkit();
   std::string row = liveLinkTimecode(seconds, fps);
@@ -102,7 +108,11 @@ std::string liveLinkRow(const tracking::FaceTrack& face, double seconds, int fps
     row += ',';
     appendNumber(row, angle);
   }
-  row += ",0,0,0,0,0,0";  // eye yaw/pitch/roll, left and right: no gaze estimate
+  for (const tracking::EyeGaze* eye : {&face.leftEye, &face.rightEye})
+    for (double angle : eyeYawPitchRoll(*eye)) {
+      row += ',';
+      appendNumber(row, angle);
+    }
   return row;
 }
 

@@ -19,8 +19,12 @@
 // its exported values look like): HeadYaw/Pitch/Roll in radians, Unity/ARKit-style Euler
 // angles of the head rotation in the avatar frame of vmc.h (R = Ry(yaw)·Rx(pitch)·Rz(roll)):
 // yaw > 0 turns to the subject's right, pitch > 0 nods down, roll > 0 tilts toward the
-// subject's left shoulder; 0 for a frontal face. The tracker does not estimate gaze: the six
-// eye angles are written as 0.
+// subject's left shoulder; 0 for a frontal face. Left/RightEyeYaw/Pitch/Roll are the eyes'
+// rotations relative to the head (FaceTrack::leftEye / rightEye) in the same convention and
+// frame as the head's (Live Link Face documents no sign convention for them either): yaw > 0
+// looks to the subject's right, pitch > 0 looks down, roll is always 0. So a gaze of
+// tracking::EyeGaze's (yaw, pitch), whose signs are the other way round, is written as
+// (-yaw, -pitch, 0); an eye whose pupil was not found is written as 0, 0, 0.
 #pragma once
 
 #include <array>
@@ -41,6 +45,8 @@ std::string liveLinkHeader();
 std::string liveLinkTimecode(double seconds, int fps);
 // Head yaw, pitch, roll in radians (see the top of this file).
 std::array<double, 3> headYawPitchRoll(const Eigen::Quaterniond& rotation);
+// An eye's yaw, pitch, roll in radians for the CSV (see the top of this file).
+std::array<double, 3> eyeYawPitchRoll(const tracking::EyeGaze& eye);
 // One row for FACE at SECONDS, without a newline. Numbers are shortest round-trip decimals.
 std::string liveLinkRow(const tracking::FaceTrack& face, double seconds, int fps);
 

@@ -27,7 +27,7 @@ namespace {
 class VmcSenderNode : public Node {
  public:
   static void contract(NodeContract& c) {
-    c.summary("streams blendshapes and head pose to a VMC receiver (VSeeFace, VNyan) over OSC/UDP")
+    c.summary("streams blendshapes, head pose and eye bones to a VMC receiver (VSeeFace, VNyan) over OSC/UDP")
         .input<tracking::FaceTracks>("TRACKS", "the tracked faces of each frame")
         .param<std::string>("host", "127.0.0.1", "the receiver's host name or address")
         .param<std::int64_t>("port", 39539, "the receiver's UDP port (39539: the VMC default)")
@@ -53,7 +53,7 @@ class VmcSenderNode : public Node {
     const tracking::FaceTrack* face = selectFace(ctx.get<tracking::FaceTracks>("TRACKS"), face_);
     if (!face || framesWithFace_++ % sendEvery_ != 0) return;
     if (!origin_) origin_ = face->translation;
-    if (!client_->send(face->blendshapes, toVmcHead(*face, *origin_), mirror_) && client_->failed() == 1)
+    if (!client_->send(face->blendshapes, toVmcHead(*face, *origin_), mirror_, toVmcEyes(*face)) && client_->failed() == 1)
       spdlog::warn("VmcSender: cannot send to {}: {} (further failures are counted)", target_, client_->lastError());
   }
   void close() override {

@@ -1,5 +1,7 @@
 #include "nodes/output/vmc.h"
 
+#include "nodes/face_model/face_model.h"
+
 #include <lo/lo.h>
 
 #include <stdexcept>
@@ -24,6 +26,22 @@ VmcHead mirrored(const VmcHead& head) {
 
 namespace {
 
+// The quaternion of a rotation reflected across the avatar's x = 0 plane.
+Eigen::Quaterniond reflected(const Eigen::Quaterniond& q) { return Eigen::Quaterniond(q.w(), q.x(), -q.y(), -q.z()); }
+
+Eigen::Quaterniond eyeBone(const tracking::EyeGaze& eye) {
+  if (!eye.found) return Eigen::Quaterniond::Identity();
+  return Eigen::Quaterniond(face::eyeRotation(eye.yaw, eye.pitch)).normalized();
+}
+
+void addBone(lo_bundle bundle, const char* name, const Eigen::Vector3d& position, const Eigen::Quaterniond& rotation) {
+  lo_message bone = lo_message_new();
+  lo_message_add_string(bone, name);
+  for (double v : {position.x(), position.y(), position.z(), rotation.x(), rotation.y(), rotation.z(), rotation.w()})
+    lo_message_add_float(bone, static_cast<float>(v));
+  lo_bundle_add_message(bundle, "/VMC/Ext/Bone/Pos", bone);
+}
+
 // arkitNames() with "Left" and "Right" swapped, for the mirror.
 std::vector<std::string> swappedNames() {
   std::vector<std::string> out;
@@ -37,6 +55,10 @@ std::vector<std::string> swappedNames() {
 }
 
 }  // namespace
+
+VmcEyes toVmcEyes(const tracking::FaceTrack& face) { return {eyeBone(face.leftEye), eyeBone(face.rightEye)}; }
+
+VmcEyes mirrored(const VmcEyes& eyes) { return {reflected(eyes.right), reflected(eyes.left)}; }
 
 std::string_view vmcBlendName(int index, bool mirror) {
   static const std::vector<std::string> swapped = swappedNames();
@@ -55,7 +77,8 @@ VmcClient::~VmcClient() {
   if (address_) lo_address_free(address_);
 }
 
-bool VmcClient::send(const std::array<double, face::kArkitCount>& blendshapes, const VmcHead& head, bool mirror) {
+bool VmcClient::send(const std::array<double, face::kArkitCount>& blendshapes, const VmcHead& head, bool mirror,
+                     const VmcEyes& eyes) {
   // The bundle owns its messages; liblo copies the paths.
   lo_bundle bundle = lo_bundle_new(LO_TT_IMMEDIATE);
   for (int i = 0; i < face::kArkitCount; ++i) {
@@ -66,12 +89,10 @@ bool VmcClient::send(const std::array<double, face::kArkitCount>& blendshapes, c
   }
   lo_bundle_add_message(bundle, "/VMC/Ext/Blend/Apply", lo_message_new());
   const VmcHead pose = mirror ? mirrored(head) : head;
-  lo_message bone = lo_message_new();
-  lo_message_add_string(bone, "Head");
-  for (double v : {pose.position.x(), pose.position.y(), pose.position.z(), pose.rotation.x(), pose.rotation.y(),
-                   pose.rotation.z(), pose.rotation.w()})
-    lo_message_add_float(bone, static_cast<float>(v));
-  lo_bundle_add_message(bundle, "/VMC/Ext/Bone/Pos", bone);
+  addBone(bundle, "Head", pose.position, pose.rotation);
+  const VmcEyes gaze = mirror ? mirrored(eyes) : eyes;
+  addBone(bundle, "LeftEye", Eigen::Vector3d::Zero(), gaze.left);
+  addBone(bundle, "RightEye", Eigen::Vector3d::Zero(), gaze.right);
 
   const int result = lo_send_bundle(address_, bundle);
   lo_bundle_free_recursive(bundle);

@@ -4,6 +4,7 @@
 //   /VMC/Ext/Blend/Val   s:name f:value      × 52, ARKit names (eyeBlinkLeft ... tongueOut)
 //   /VMC/Ext/Blend/Apply                     after the values: the receiver applies them
 //   /VMC/Ext/Bone/Pos    s:"Head" f:px py pz f:qx qy qz qw
+//   /VMC/Ext/Bone/Pos    s:"LeftEye" f:0 0 0 f:qx qy qz qw      then "RightEye" likewise
 //
 // Axes. The tracker's head pose maps model space to an OpenCV camera (x image-right, y down,
 // z forward, centimetres; model space is the face seen frontally: x the subject's left, y
@@ -16,9 +17,17 @@
 // from where it was on the first frame sent, negated and in metres (receivers usually apply
 // only bone rotations; this keeps a receiver that applies positions at the rest pose).
 //
+// Eyes. LeftEye and RightEye (Unity's humanoid eye bones, children of Head) carry the eyes'
+// rotations relative to the head (FaceTrack::leftEye / rightEye), as local rotations with
+// position 0: face::eyeRotation(yaw, pitch) in model axes, passed through like the head's
+// (P·R·P⁻¹ = R), so a gaze towards the subject's left is a negative turn about Unity's y and
+// a gaze up a negative turn about its x. An eye whose pupil was not found is sent at rest.
+//
 // Mirror: the avatar moves like the subject's mirror image: left and right blendshapes swap
 // and the pose is reflected across the avatar's x = 0 plane (position x → -x; quaternion
 // (x, y, z, w) → (x, -y, -z, w): turning and tilting change direction, nodding does not).
+// The eyes are reflected the same way and swap bones: the subject's left eye drives the
+// avatar's RightEye.
 #pragma once
 
 #include <Eigen/Core>
@@ -41,6 +50,17 @@ struct VmcHead {
   Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
 };
 
+// The two eye bones' local rotations in Unity's axes (see the top of this file).
+struct VmcEyes {
+  Eigen::Quaterniond left = Eigen::Quaterniond::Identity();   // the LeftEye bone
+  Eigen::Quaterniond right = Eigen::Quaterniond::Identity();  // the RightEye bone
+};
+
+// FACE's gaze as the VMC eye bones (rest for an eye whose pupil was not found).
+VmcEyes toVmcEyes(const tracking::FaceTrack& face);
+// The eyes reflected across the avatar's x = 0 plane, left and right bones swapped.
+VmcEyes mirrored(const VmcEyes& eyes);
+
 // FACE's pose as the VMC head bone; ORIGIN is the camera-space translation (cm) the position
 // is measured from.
 VmcHead toVmcHead(const tracking::FaceTrack& face, const Eigen::Vector3d& origin);
@@ -59,8 +79,10 @@ class VmcClient {
   VmcClient(const VmcClient&) = delete;
   VmcClient& operator=(const VmcClient&) = delete;
 
-  // Sends one frame as one bundle. Returns false (and remembers why) when the send failed.
-  bool send(const std::array<double, face::kArkitCount>& blendshapes, const VmcHead& head, bool mirror);
+  // Sends one frame as one bundle (the eyes as given, mirrored with MIRROR like the rest).
+  // Returns false (and remembers why) when the send failed.
+  bool send(const std::array<double, face::kArkitCount>& blendshapes, const VmcHead& head, bool mirror,
+            const VmcEyes& eyes = {});
 
   std::int64_t sent() const { return sent_; }
   std::int64_t failed() const { return failed_; }

@@ -16,11 +16,28 @@ void appendNumber(std::string& out, double value) {
   out.append(text, result.ptr);
 }
 
+// `, "NAME": {"found": .., "pupil": [x, y], "yaw": .., "pitch": ..}`
+void appendEye(std::string& out, const char* name, const tracking::EyeGaze& eye) {
+  out += ", \"";
+  out += name;
+  out += "\": {\"found\": ";
+  out += eye.found ? "true" : "false";
+  out += ", \"pupil\": [";
+  appendNumber(out, eye.pupil.x());
+  out += ", ";
+  appendNumber(out, eye.pupil.y());
+  out += "], \"yaw\": ";
+  appendNumber(out, eye.yaw);
+  out += ", \"pitch\": ";
+  appendNumber(out, eye.pitch);
+  out += "}";
+}
+
 }  // namespace
 
 std::string toJsonLine(const tracking::FaceTracks& tracks) {
   std::string out;
-  out.reserve(2200 + 2600 * tracks.faces.size());  // measured: ~2.4 kB per face
+  out.reserve(2200 + 2800 * tracks.faces.size());  // measured: ~2.5 kB per face
   out += "{\"frame\": " + std::to_string(tracks.frame) + ", \"time\": ";
   appendNumber(out, tracks.seconds);
   out += ", \"faces\": [";
@@ -60,6 +77,8 @@ std::string toJsonLine(const tracking::FaceTracks& tracks) {
     }
     out += "}, \"keyframe\": ";
     out += face.keyframe ? "true" : "false";
+    appendEye(out, "leftEye", face.leftEye);
+    appendEye(out, "rightEye", face.rightEye);
     out += "}";
   }
   out += "]}";

@@ -1,6 +1,9 @@
 // Renders a tracked face as a 3D avatar: the ICT face area with the mean identity, the
 // track's expression (ARKit weights mapped back to the model's 53 shapes) and head rotation,
-// lit and depth-tested (rasterizer.h).
+// lit and depth-tested (rasterizer.h), with ICT's two eyeballs in its eye openings, each
+// turned about its centre by the track's gaze (FaceTrack::leftEye / rightEye; an eye whose
+// pupil was not found looks straight ahead). The eyeballs are coloured per vertex by the
+// angle from their cornea's axis: a black pupil, a brown iris with a darker rim, white sclera.
 //
 // The head is framed by a virtual camera (focal = 2 x image height, about 28° vertical field
 // of view) at a fixed distance so the whole face area fits at any rotation, and rotated
@@ -12,6 +15,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <opencv2/core.hpp>
 
 #include "nodes/face_model/arkit.h"
@@ -31,6 +35,7 @@ class AvatarRenderer {
   struct View {
     face::Camera camera;
     Eigen::Matrix3Xf points;  // 3 x V, camera space, centimetres
+    std::array<Eigen::Matrix3Xf, 2> eyes;  // eyeball vertices, camera space, face::EyeSide order
   };
   View view(const tracking::FaceTrack& track, cv::Size size) const;
 
@@ -46,6 +51,10 @@ class AvatarRenderer {
   Eigen::Vector3f centre_;  // of the neutral's bounding box, model space
   float radius_ = 0;        // largest distance of a neutral vertex from centre_
   Material material_;
+  std::array<Eigen::Matrix3Xf, 2> eyeColours_;  // per eyeball vertex, BGR
 };
+
+// Per-vertex colours of an eyeball (3 x n, BGR 0-255) from each vertex's angle to its axis.
+Eigen::Matrix3Xf eyeballColours(const face::Eyeball& eye);
 
 }  // namespace dde::visualization

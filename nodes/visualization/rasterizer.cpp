@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 namespace dde::visualization {
@@ -30,6 +31,20 @@ float Rasterizer::depthAt(int x, int y) const {
 void Rasterizer::draw(const Eigen::Matrix3Xf& points, const Eigen::Matrix3Xf& normals,
                       const Eigen::Matrix3Xi& triangles, const face::Camera& camera,
                       const Material& material) {
+  drawTriangles(points, normals, nullptr, triangles, camera, material);
+}
+
+void Rasterizer::draw(const Eigen::Matrix3Xf& points, const Eigen::Matrix3Xf& normals,
+                      const Eigen::Matrix3Xf& colours, const Eigen::Matrix3Xi& triangles,
+                      const face::Camera& camera, const Material& material) {
+  if (colours.cols() != points.cols())
+    throw std::invalid_argument("the rasterizer needs one colour per vertex");
+  drawTriangles(points, normals, &colours, triangles, camera, material);
+}
+
+void Rasterizer::drawTriangles(const Eigen::Matrix3Xf& points, const Eigen::Matrix3Xf& normals,
+                               const Eigen::Matrix3Xf* colours, const Eigen::Matrix3Xi& triangles,
+                               const face::Camera& camera, const Material& material) {
   const Eigen::Index count = points.cols();
   const float f = static_cast<float>(camera.focal);
   const float cx = static_cast<float>(camera.principalPoint.x());
@@ -75,8 +90,15 @@ void Rasterizer::draw(const Eigen::Matrix3Xf& points, const Eigen::Matrix3Xf& no
         if (depth <= depthRow[x]) continue;
         depthRow[x] = depth;
         const float shade = wa * light[a] + wb * light[b] + wc * light[c];
-        for (int k = 0; k < 3; ++k)
-          pixelRow[x][k] = static_cast<unsigned char>(std::min(255.0f, material.color[k] * shade));
+        if (colours) {
+          for (int k = 0; k < 3; ++k) {
+            const float colour = wa * (*colours)(k, a) + wb * (*colours)(k, b) + wc * (*colours)(k, c);
+            pixelRow[x][k] = static_cast<unsigned char>(std::clamp(colour * shade, 0.0f, 255.0f));
+          }
+        } else {
+          for (int k = 0; k < 3; ++k)
+            pixelRow[x][k] = static_cast<unsigned char>(std::min(255.0f, material.color[k] * shade));
+        }
       }
     }
   }

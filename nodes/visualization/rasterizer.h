@@ -35,12 +35,19 @@ class Rasterizer {
   // Draws triangles (3 x T vertex indices) of camera-space points and unit normals (3 x V).
   void draw(const Eigen::Matrix3Xf& points, const Eigen::Matrix3Xf& normals,
             const Eigen::Matrix3Xi& triangles, const face::Camera& camera, const Material& material);
+  // The same with a colour per vertex (3 x V, BGR 0-255, interpolated like the light) in
+  // place of material.color.
+  void draw(const Eigen::Matrix3Xf& points, const Eigen::Matrix3Xf& normals, const Eigen::Matrix3Xf& colours,
+            const Eigen::Matrix3Xi& triangles, const face::Camera& camera, const Material& material);
 
   const cv::Mat& image() const { return image_; }  // 8-bit BGR
   // Camera-space depth Z of the nearest surface at pixel (x, y); +infinity where nothing.
   float depthAt(int x, int y) const;
 
  private:
+  void drawTriangles(const Eigen::Matrix3Xf& points, const Eigen::Matrix3Xf& normals,
+                     const Eigen::Matrix3Xf* colours, const Eigen::Matrix3Xi& triangles,
+                     const face::Camera& camera, const Material& material);
   static constexpr float kNearZ = 1.0f;  // cm: nothing in front of the lens is drawn
   cv::Mat image_;
   cv::Mat inverseDepth_;  // CV_32F, 1/Z (interpolates linearly on screen), 0 where empty

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <numbers>
 #include <random>
@@ -123,6 +124,111 @@ TEST(FaceModelBuild, MeshEvaluationMatchesVerticesAndNormalsPointOut) {
   EXPECT_LT(normals(2, 4857), -0.8);
   EXPECT_GT(normals(1, 966), 0.3);
   EXPECT_THROW(model.mesh(Eigen::VectorXd::Zero(3), e), std::invalid_argument);
+}
+
+// ---- Eyeballs ----
+
+TEST(Eyeballs, AreIctsEyeballShellsBehindTheEyeOpenings) {
+  const FaceModel& model = testModel();
+  const auto neutral = objVertices("generic_neutral_mesh.obj");
+  for (EyeSide side : {EyeSide::kLeft, EyeSide::kRight}) {
+    const Eyeball& eye = model.eyeball(side);
+    const int first = ict::kEyeballParts[static_cast<int>(side)].firstVertex;
+    ASSERT_EQ(eye.vertices.cols(), ict::kEyeballVertexCount);
+    EXPECT_EQ(eye.triangles.cols(), 2 * 736 + 64);  // ICT's 800 polygons: 736 quads, 64 triangles
+    EXPECT_GE(eye.triangles.minCoeff(), 0);
+    EXPECT_LT(eye.triangles.maxCoeff(), eye.vertices.cols());
+    for (int k : {0, 400, 769}) EXPECT_TRUE(eye.vertices.col(k).cast<double>().isApprox(toModel(neutral[first + k]), 1e-6));
+    // A ball about 3 cm across whose cornea faces the camera (-z), within 15°.
+    EXPECT_GT(eye.radius, 1.2f);
+    EXPECT_LT(eye.radius, 1.7f);
+    EXPECT_GT(eye.forward.dot(-Eigen::Vector3f::UnitZ()), std::cos(15 * std::numbers::pi / 180));
+    // Every vertex lies near the sphere (the cornea bulges out a little).
+    const Eigen::ArrayXf distance = (eye.vertices.colwise() - eye.centre).colwise().norm().array();
+    EXPECT_GT(distance.minCoeff(), 0.9f * eye.radius);
+    EXPECT_LT(distance.maxCoeff(), 1.2f * eye.radius);
+    // Triangles wind outwards.
+    int outward = 0;
+    for (Eigen::Index t = 0; t < eye.triangles.cols(); ++t) {
+      const Eigen::Vector3f a = eye.vertices.col(eye.triangles(0, t)), b = eye.vertices.col(eye.triangles(1, t)),
+                            c = eye.vertices.col(eye.triangles(2, t));
+      outward += (b - a).cross(c - a).dot((a + b + c) / 3 - eye.centre) > 0;
+    }
+    EXPECT_EQ(outward, eye.triangles.cols());
+    // The centre sits behind the eye's landmarks (the subject's left eye: 42-47, +x).
+    const int firstLandmark = side == EyeSide::kLeft ? 42 : 36;
+    Eigen::Vector3f eyeLandmarks = Eigen::Vector3f::Zero();
+    for (int k = firstLandmark; k < firstLandmark + 6; ++k)
+      eyeLandmarks += model.neutral().col(model.landmarkVertices()[k]) / 6;
+    EXPECT_LT((eye.centre.head<2>() - eyeLandmarks.head<2>()).norm(), 0.6f) << "x, y near the eye's middle";
+    EXPECT_GT(eye.centre.z(), eyeLandmarks.z() + 0.5f) << "behind the eyelids";
+    EXPECT_EQ(eye.centre.x() > 0, side == EyeSide::kLeft);
+  }
+  // Mirror images of each other.
+  const Eyeball &left = model.eyeball(EyeSide::kLeft), &right = model.eyeball(EyeSide::kRight);
+  EXPECT_NEAR(left.centre.x(), -right.centre.x(), 1e-3);
+  EXPECT_NEAR(left.centre.y(), right.centre.y(), 1e-3);
+  EXPECT_NEAR(left.forward.x(), -right.forward.x(), 1e-3);
+}
+
+TEST(Eyeballs, TurnAboutTheirCentresByTheGaze) {
+  const FaceModel& model = testModel();
+  // eyeRotation takes straight out (-z) to the documented gaze direction.
+  for (const auto& [yaw, pitch] : {std::pair{0.3, 0.0}, {-0.3, 0.0}, {0.0, 0.3}, {0.25, -0.2}}) {
+    const Eigen::Vector3d direction = eyeRotation(yaw, pitch) * -Eigen::Vector3d::UnitZ();
+    EXPECT_TRUE(direction.isApprox(Eigen::Vector3d(std::sin(yaw) * std::cos(pitch), -std::sin(pitch),
+                                                   -std::cos(yaw) * std::cos(pitch)), 1e-12));
+  }
+  for (EyeSide side : {EyeSide::kLeft, EyeSide::kRight}) {
+    const Eyeball& eye = model.eyeball(side);
+    EXPECT_TRUE(model.eyeballMesh(side, {}, 0, 0).isApprox(eye.vertices, 1e-6f));
+    const Eigen::Matrix3Xf turned = model.eyeballMesh(side, {}, 0.3, 0.2);
+    // Rigid about the centre: every vertex keeps its distance from it...
+    const Eigen::ArrayXf before = (eye.vertices.colwise() - eye.centre).colwise().norm().array();
+    const Eigen::ArrayXf after = (turned.colwise() - eye.centre).colwise().norm().array();
+    EXPECT_LT((before - after).abs().maxCoeff(), 1e-5f);
+    // ...and the cornea's apex moves towards the subject's left (+x) and up (-y).
+    Eigen::Index apex;
+    const Eigen::VectorXf along = (eye.vertices.colwise() - eye.centre).transpose() * eye.forward;
+    along.maxCoeff(&apex);
+    EXPECT_GT(turned(0, apex) - eye.vertices(0, apex), 0.3f);
+    EXPECT_LT(turned(1, apex) - eye.vertices(1, apex), -0.2f);
+    const Eigen::Vector3f expected =
+        eyeRotation(0.3, 0.2).cast<float>() * (eye.vertices.col(apex) - eye.centre) + eye.centre;
+    EXPECT_TRUE(turned.col(apex).isApprox(expected, 1e-5f));
+  }
+}
+
+TEST(Eyeballs, MoveWithTheIdentityLikeTheirEyeSockets) {
+  const FaceModel& model = testModel();
+  // The shift per mode is the mean of ICT's identity deltas over the eyeball's vertices.
+  const auto neutral = objVertices("generic_neutral_mesh.obj");
+  const auto identity = objVertices("identity002.obj");
+  for (EyeSide side : {EyeSide::kLeft, EyeSide::kRight}) {
+    const int first = ict::kEyeballParts[static_cast<int>(side)].firstVertex;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (int k = 0; k < ict::kEyeballVertexCount; ++k)
+      mean += toModel(identity[first + k] - neutral[first + k]) / ict::kEyeballVertexCount;
+    EXPECT_TRUE(model.eyeball(side).identityShift.col(2).cast<double>().isApprox(mean, 1e-4)) << mean.transpose();
+  }
+  // For a whole identity the eyeball follows its eye's landmarks (the eyelid ring) to within
+  // a fraction of how far they move.
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(model.identityCount());
+  u.head(4) << 2.0, -1.5, 1.0, 2.0;
+  for (EyeSide side : {EyeSide::kLeft, EyeSide::kRight}) {
+    const int firstLandmark = side == EyeSide::kLeft ? 42 : 36;
+    Eigen::Vector3d ring = Eigen::Vector3d::Zero();
+    for (int k = firstLandmark; k < firstLandmark + 6; ++k) {
+      const int v = model.landmarkVertices()[k];
+      ring += (model.vertex(v, u, {}) - model.vertex(v, {}, {})) / 6;
+    }
+    const Eigen::Vector3d shift = (model.eyeballCentre(side, u) - model.eyeballCentre(side, {})).cast<double>();
+    EXPECT_GT(ring.norm(), 0.1) << "the identity should move the eye";
+    EXPECT_LT((shift - ring).norm(), 0.5 * ring.norm()) << shift.transpose() << " vs " << ring.transpose();
+    const Eigen::Matrix3Xf moved = model.eyeballMesh(side, u, 0, 0);
+    EXPECT_TRUE(moved.isApprox((model.eyeball(side).vertices.colwise() + shift.cast<float>()), 1e-5f));
+  }
+  EXPECT_THROW(model.eyeballCentre(EyeSide::kLeft, Eigen::VectorXd::Zero(3)), std::invalid_argument);
 }
 
 TEST(Landmarks, NeutralLandmarksSitAtTheListedVertices) {
@@ -407,6 +513,16 @@ TEST_F(ModelFileTest, RoundTripKeepsEverything) {
   ASSERT_EQ(loaded.contourLines().size(), model.contourLines().size());
   for (std::size_t l = 0; l < model.contourLines().size(); ++l)
     EXPECT_EQ(loaded.contourLines()[l].vertices, model.contourLines()[l].vertices);
+  for (EyeSide side : {EyeSide::kLeft, EyeSide::kRight}) {
+    const Eyeball &a = model.eyeball(side), &b = loaded.eyeball(side);
+    EXPECT_EQ(b.vertices, a.vertices);
+    EXPECT_EQ(b.triangles, a.triangles);
+    EXPECT_EQ(b.centre, a.centre);
+    EXPECT_EQ(b.forward, a.forward);
+    EXPECT_EQ(b.radius, a.radius);
+    EXPECT_EQ(b.identityShift, a.identityShift);
+    EXPECT_EQ(loaded.eyeballMesh(side, {}, 0.3, -0.1), model.eyeballMesh(side, {}, 0.3, -0.1));
+  }
   const Landmarks a = LandmarkEvaluator(model).evaluate({}, headPose(20), webcam());
   const Landmarks b = LandmarkEvaluator(loaded).evaluate({}, headPose(20), webcam());
   EXPECT_EQ(a.image, b.image);
@@ -440,6 +556,17 @@ TEST_F(ModelFileTest, TruncatedCorruptMissingAndForeignFilesAreRejectedClearly) 
   writeBytes(foreign, "this is not a face model, just some text that is long enough");
   message = loadError(foreign);
   EXPECT_NE(message.find("not a DDE face model"), std::string::npos) << message;
+
+  // A file of the previous format version (1, without eyeballs) names both versions.
+  const auto old = file("old.ddem");
+  std::string older = bytes;
+  const std::uint32_t one = 1;
+  std::memcpy(older.data() + 8, &one, sizeof one);
+  writeBytes(old, older);
+  message = loadError(old);
+  EXPECT_NE(message.find(old.string()), std::string::npos) << message;
+  EXPECT_NE(message.find("format version 1, this program reads version 2"), std::string::npos) << message;
+  EXPECT_NE(message.find("dde model build"), std::string::npos) << message;
 
   const auto missing = file("missing.ddem");
   message = loadError(missing);

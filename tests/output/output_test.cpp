@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "framework/testing/node_runner.h"
+#include "nodes/face_model/face_model.h"
 #include "nodes/output/live_link_csv.h"
 #include "nodes/output/vmc.h"
 
@@ -38,7 +39,16 @@ tracking::FaceTrack sampleFace(int id, double jawOpen) {
   face.blendshapes[arkitIndex("jawOpen")] = jawOpen;
   face.blendshapes[arkitIndex("eyeBlinkLeft")] = 0.25;
   face.blendshapes[arkitIndex("mouthLeft")] = 0.125;
+  // Both eyes look to the subject's left and up; the left eye a little further.
+  face.leftEye = {true, {330, 200}, 0.25, 0.125};
+  face.rightEye = {true, {290, 201}, 0.1875, 0.125};
   return face;
+}
+
+// The direction Unity's forward (+z) points after a bone rotation (x, y, z, w components).
+Eigen::Vector3d unityForward(const std::vector<float>& bone) {
+  const Eigen::Quaterniond q(bone[6], bone[3], bone[4], bone[5]);
+  return q.normalized() * Eigen::Vector3d::UnitZ();
 }
 
 tracking::FaceTracks frameWith(std::int64_t index, std::vector<tracking::FaceTrack> faces) {
@@ -95,7 +105,7 @@ TEST(VmcSender, ALoopbackReceiverGetsTheValuesThenApplyThenTheHeadBone) {
   runner.push("TRACKS", frameWith(0, {sampleFace(4, 0.75)}), 0);
   runner.run();
   const auto& messages = receiver.drain();
-  ASSERT_EQ(messages.size(), 54u);  // 52 values, Apply, Head
+  ASSERT_EQ(messages.size(), 56u);  // 52 values, Apply, Head, LeftEye, RightEye
   for (int i = 0; i < face::kArkitCount; ++i) {
     EXPECT_EQ(messages[i].path, "/VMC/Ext/Blend/Val");
     EXPECT_EQ(messages[i].types, "sf");
@@ -117,6 +127,40 @@ TEST(VmcSender, ALoopbackReceiverGetsTheValuesThenApplyThenTheHeadBone) {
   EXPECT_NEAR(head.floats[4], 0, 1e-6);
   EXPECT_NEAR(head.floats[5], 0, 1e-6);
   EXPECT_NEAR(head.floats[6], std::cos(0.1), 1e-6);
+  // The eye bones: local rotations at position 0. Unity's forward turns towards the avatar's
+  // left (-x: the subject's left) and up (+y) by the gaze's yaw and pitch.
+  const char* eyeNames[2] = {"LeftEye", "RightEye"};
+  const tracking::EyeGaze gazes[2] = {sampleFace(4, 0).leftEye, sampleFace(4, 0).rightEye};
+  for (int e = 0; e < 2; ++e) {
+    const Received& eye = messages[54 + e];
+    EXPECT_EQ(eye.path, "/VMC/Ext/Bone/Pos");
+    EXPECT_EQ(eye.types, "sfffffff");
+    EXPECT_EQ(eye.name, eyeNames[e]);
+    ASSERT_EQ(eye.floats.size(), 7u);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(eye.floats[k], 0);
+    const Eigen::Vector3d forward = unityForward(eye.floats);
+    EXPECT_NEAR(std::atan2(-forward.x(), forward.z()), gazes[e].yaw, 1e-6) << eyeNames[e];
+    EXPECT_NEAR(std::asin(forward.y()), gazes[e].pitch, 1e-6) << eyeNames[e];
+    const Eigen::Quaterniond expected(face::eyeRotation(gazes[e].yaw, gazes[e].pitch));
+    EXPECT_NEAR(eye.floats[3], expected.x(), 1e-6);
+    EXPECT_NEAR(eye.floats[4], expected.y(), 1e-6);
+    EXPECT_NEAR(eye.floats[5], expected.z(), 1e-6);
+    EXPECT_NEAR(eye.floats[6], expected.w(), 1e-6);
+  }
+}
+
+TEST(VmcSender, AnEyeWithoutAPupilIsSentAtRest) {
+  OscReceiver receiver;
+  auto face = sampleFace(0, 0);
+  face.rightEye = {};
+  testing::NodeRunner runner("VmcSender", {{"port", std::to_string(receiver.port())}});
+  runner.push("TRACKS", frameWith(0, {face}), 0);
+  runner.run();
+  const auto& messages = receiver.drain();
+  ASSERT_EQ(messages.size(), 56u);
+  EXPECT_EQ(messages[55].name, "RightEye");
+  EXPECT_EQ(messages[55].floats, (std::vector<float>{0, 0, 0, 0, 0, 0, 1}));
+  EXPECT_NE(messages[54].floats[6], 1.0f);  // the left eye still turns
 }
 
 TEST(VmcSender, FollowsTheChosenFaceSkipsFramesAndMovesTheHeadInMetres) {
@@ -130,11 +174,11 @@ TEST(VmcSender, FollowsTheChosenFaceSkipsFramesAndMovesTheHeadInMetres) {
   runner.push("TRACKS", frameWith(3, {moved}), 3);                                    // sent
   runner.run();
   const auto& messages = receiver.drain();
-  ASSERT_EQ(messages.size(), 2 * 54u);
+  ASSERT_EQ(messages.size(), 2 * 56u);
   EXPECT_EQ(messages[arkitIndex("jawOpen")].floats[0], 0.5f);
-  EXPECT_EQ(messages[54 + arkitIndex("jawOpen")].floats[0], 0.5f);
+  EXPECT_EQ(messages[56 + arkitIndex("jawOpen")].floats[0], 0.5f);
   // Camera x right / y down / z forward → avatar x -, y -, z - (metres).
-  const auto& head = messages[107].floats;
+  const auto& head = messages[56 + 53].floats;
   EXPECT_NEAR(head[0], -0.10, 1e-6);
   EXPECT_NEAR(head[1], -0.20, 1e-6);
   EXPECT_NEAR(head[2], 0.05, 1e-6);
@@ -148,12 +192,24 @@ TEST(VmcSender, MirrorSwapsLeftAndRightAndReflectsTheTurn) {
   runner.push("TRACKS", frameWith(0, {face}), 0);
   runner.run();
   const auto& messages = receiver.drain();
-  ASSERT_EQ(messages.size(), 54u);
+  ASSERT_EQ(messages.size(), 56u);
   EXPECT_EQ(messages[arkitIndex("eyeBlinkLeft")].name, "eyeBlinkRight");
   EXPECT_EQ(messages[arkitIndex("eyeBlinkLeft")].floats[0], 0.25f);
   EXPECT_EQ(messages[arkitIndex("mouthLeft")].name, "mouthRight");
   EXPECT_EQ(messages[arkitIndex("jawOpen")].name, "jawOpen");
   EXPECT_NEAR(messages[53].floats[4], -std::sin(0.15), 1e-6);  // the turn reverses
+  // The eyes are mirrored too: the avatar's LeftEye follows the subject's right eye and
+  // looks to the avatar's right (+x) where the subject looked to their left; up stays up.
+  ASSERT_EQ(messages[54].name, "LeftEye");
+  ASSERT_EQ(messages[55].name, "RightEye");
+  const Eigen::Vector3d left = unityForward(messages[54].floats), right = unityForward(messages[55].floats);
+  EXPECT_NEAR(std::atan2(left.x(), left.z()), face.rightEye.yaw, 1e-6);
+  EXPECT_NEAR(std::atan2(right.x(), right.z()), face.leftEye.yaw, 1e-6);
+  EXPECT_NEAR(std::asin(left.y()), face.rightEye.pitch, 1e-6);
+  // Mirroring twice gives the eyes back.
+  const VmcEyes eyes = toVmcEyes(face), twice = mirrored(mirrored(eyes));
+  EXPECT_TRUE(twice.left.coeffs().isApprox(eyes.left.coeffs()));
+  EXPECT_TRUE(twice.right.coeffs().isApprox(eyes.right.coeffs()));
 }
 
 TEST(VmcSender, NobodyListeningNeverBlocksOrThrows) {
@@ -246,6 +302,20 @@ TEST(LiveLinkCsv, HeadAnglesFollowTheDocumentedSigns) {
   EXPECT_NEAR(ypr[2], 0.15, 1e-12);
 }
 
+TEST(LiveLinkCsv, EyeAnglesAreTheEyeRotationInTheHeadsConvention) {
+  // The eye columns decompose face::eyeRotation like the head columns decompose the head.
+  for (const auto& [yaw, pitch] : {std::pair{0.3, 0.0}, {-0.3, 0.0}, {0.0, 0.3}, {0.2, -0.15}}) {
+    const tracking::EyeGaze eye{true, {0, 0}, yaw, pitch};
+    const auto ypr = eyeYawPitchRoll(eye);
+    const auto asHead = headYawPitchRoll(Eigen::Quaterniond(face::eyeRotation(yaw, pitch)));
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(ypr[k], asHead[k], 1e-12) << yaw << " " << pitch << " " << k;
+  }
+  // Looking to the subject's left (gaze yaw > 0) is a negative yaw, like a head turned left.
+  EXPECT_LT(eyeYawPitchRoll({true, {0, 0}, 0.3, 0})[0], 0);
+  // No pupil: zeros.
+  EXPECT_EQ(eyeYawPitchRoll({false, {0, 0}, 0.3, 0.2}), (std::array<double, 3>{0, 0, 0}));
+}
+
 TEST(CsvRecorder, WritesOneRowPerTrackedFrameThatParsesBack) {
   const fs::path file = fs::temp_directory_path() / "dde_output_test" / "nested" / "take.csv";
   fs::remove_all(file.parent_path().parent_path());
@@ -282,7 +352,12 @@ TEST(CsvRecorder, WritesOneRowPerTrackedFrameThatParsesBack) {
     EXPECT_EQ(column("MouthRight"), 0);
     EXPECT_NEAR(column("HeadPitch"), 0.2, 1e-12);
     EXPECT_NEAR(column("HeadYaw"), 0, 1e-12);
-    EXPECT_EQ(column("LeftEyeYaw"), 0);
+    // The eyes in the head's convention: yaw > 0 to the subject's right, pitch > 0 down.
+    EXPECT_EQ(column("LeftEyeYaw"), -0.25);
+    EXPECT_EQ(column("LeftEyePitch"), -0.125);
+    EXPECT_EQ(column("LeftEyeRoll"), 0);
+    EXPECT_EQ(column("RightEyeYaw"), -0.1875);
+    EXPECT_EQ(column("RightEyePitch"), -0.125);
     EXPECT_EQ(column("RightEyeRoll"), 0);
   }
   fs::remove_all(file.parent_path().parent_path());

@@ -30,6 +30,8 @@ tracking::FaceTracks sampleFrame(std::int64_t index, int faces) {
     face.blendshapes[face::kArkitCount - 1] = 0.125;  // tongueOut, the last name
     face.blendshapes[0] = 1.0 / 3;
     face.keyframe = f == 0;
+    face.leftEye = {true, {120.5, 40.25}, 0.125, -0.0625};
+    face.rightEye = {f == 0, {f == 0 ? 80.75 : 0.0, f == 0 ? 41.5 : 0.0}, f == 0 ? -1.0 / 3 : 0.0, 0.0};
     tracks.faces.push_back(face);
   }
   return tracks;
@@ -66,6 +68,22 @@ TEST(Jsonl, ALineParsesAndHoldsEveryField) {
   EXPECT_DOUBLE_EQ(face["blendshapes"]["jawOpen"].as<double>(), 0);
   EXPECT_TRUE(face["keyframe"].as<bool>());
   EXPECT_FALSE(frame["faces"][1]["keyframe"].as<bool>());
+  // The gaze round-trips exactly: found, pupil pixel, yaw and pitch (radians).
+  const YAML::Node left = face["leftEye"], right = face["rightEye"];
+  EXPECT_TRUE(left["found"].as<bool>());
+  ASSERT_EQ(left["pupil"].size(), 2u);
+  EXPECT_EQ(left["pupil"][0].as<double>(), 120.5);
+  EXPECT_EQ(left["pupil"][1].as<double>(), 40.25);
+  EXPECT_EQ(left["yaw"].as<double>(), 0.125);
+  EXPECT_EQ(left["pitch"].as<double>(), -0.0625);
+  EXPECT_TRUE(right["found"].as<bool>());
+  EXPECT_EQ(right["pupil"][0].as<double>(), 80.75);
+  EXPECT_EQ(right["yaw"].as<double>(), -1.0 / 3);
+  EXPECT_EQ(right["pitch"].as<double>(), 0);
+  const YAML::Node unfound = frame["faces"][1]["rightEye"];
+  EXPECT_FALSE(unfound["found"].as<bool>());
+  EXPECT_EQ(unfound["yaw"].as<double>(), 0);
+  EXPECT_EQ(frame["faces"][1].size(), face.size());  // every face has every key
 }
 
 TEST(Jsonl, NoFaceIsAnEmptyListAndNonFiniteNumbersAreNull) {

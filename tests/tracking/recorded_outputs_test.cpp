@@ -42,6 +42,13 @@ tracking::FaceTracks parseLine(const std::string& line) {
     for (int b = 0; b < face::kArkitCount; ++b)
       track.blendshapes[b] = face["blendshapes"][std::string(face::arkitNames()[b])].as<double>();
     track.keyframe = face["keyframe"].as<bool>();
+    for (auto [name, eye] : {std::pair{"leftEye", &track.leftEye}, std::pair{"rightEye", &track.rightEye}}) {
+      const YAML::Node gaze = face[name];
+      eye->found = gaze["found"].as<bool>();
+      eye->pupil << gaze["pupil"][0].as<double>(), gaze["pupil"][1].as<double>();
+      eye->yaw = gaze["yaw"].as<double>();
+      eye->pitch = gaze["pitch"].as<double>();
+    }
     tracks.faces.push_back(track);
   }
   return tracks;

@@ -2,6 +2,7 @@
 // the overlay drawn where the face is, and the Overlay node's MP4 file.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -168,6 +169,91 @@ TEST(Avatar, HeadTurnedNinetyDegreesShowsItsNearSide) {
   const cv::Point farPixel = pixel(farthest);
   EXPECT_LT(rasterizer.depthAt(farPixel.x, farPixel.y), view.points(2, farthest) - 3.0);
   EXPECT_GT(pixelsUnlike(rasterizer.image(), kBackground), kWidth * kHeight / 20);
+}
+
+// Centroid (pixels) of the dark pixels on the avatar (grey < 40: the pupils and iris rims; the
+// lit skin and the sclera are brighter; the background is left out by the depth buffer) and
+// their count, for the image just rendered, in its columns [x0, x1).
+std::pair<cv::Point2d, int> darkCentroid(const Rasterizer& rasterizer, int x0 = 0, int x1 = kWidth) {
+  const cv::Mat& image = rasterizer.image();
+  cv::Point2d sum(0, 0);
+  int count = 0;
+  for (int y = 0; y < image.rows; ++y)
+    for (int x = x0; x < x1; ++x) {
+      const cv::Vec3b p = image.at<cv::Vec3b>(y, x);
+      if (std::isfinite(rasterizer.depthAt(x, y)) && 0.114 * p[0] + 0.587 * p[1] + 0.299 * p[2] < 40)
+        sum += cv::Point2d(x, y), ++count;
+    }
+  return {count ? sum / count : sum, count};
+}
+
+// The dark centroid of each eye: the image's left half (the subject's right eye) and right half.
+std::array<std::pair<cv::Point2d, int>, 2> eyeCentroids(const AvatarRenderer& renderer, const tracking::FaceTrack& track) {
+  Rasterizer rasterizer({kWidth, kHeight});
+  renderer.render(&track, rasterizer, kBackground);
+  return {darkCentroid(rasterizer, 0, kWidth / 2), darkCentroid(rasterizer, kWidth / 2, kWidth)};
+}
+
+tracking::FaceTrack lookingAt(double yaw, double pitch) {
+  tracking::FaceTrack track = syntheticTrack(0.0);
+  track.leftEye = {true, {0, 0}, yaw, pitch};
+  track.rightEye = {true, {0, 0}, yaw, pitch};
+  return track;
+}
+
+TEST(Avatar, HasEyeballsWithDarkPupilsInItsEyeOpenings) {
+  const face::FaceModel& model = face::testing::testModel();
+  const AvatarRenderer renderer(model);
+  Rasterizer rasterizer({kWidth, kHeight});
+  const auto track = syntheticTrack(0.0);
+  const cv::Mat image = renderAvatar(renderer, track, rasterizer);
+  const auto view = renderer.view(track, {kWidth, kHeight});
+  for (int side = 0; side < 2; ++side) {
+    // The pupil's pixel (the cornea's apex) shows the eyeball, in front of the face behind it.
+    const face::Eyeball& eye = model.eyeball(static_cast<face::EyeSide>(side));
+    Eigen::Index apex;
+    const Eigen::VectorXf along = (eye.vertices.colwise() - eye.centre).transpose() * eye.forward;
+    along.maxCoeff(&apex);
+    const Eigen::Vector3f p = view.eyes[side].col(apex);
+    const int x = static_cast<int>(std::lround(view.camera.focal * p.x() / p.z() + view.camera.principalPoint.x()));
+    const int y = static_cast<int>(std::lround(view.camera.focal * p.y() / p.z() + view.camera.principalPoint.y()));
+    EXPECT_NEAR(rasterizer.depthAt(x, y), p.z(), 0.05) << "side " << side;
+    const cv::Vec3b pupil = image.at<cv::Vec3b>(y, x);
+    EXPECT_LT(pupil[0] + pupil[1] + pupil[2], 3 * 40) << "side " << side;
+    // Left of the image is the subject's right eye (side 1): the camera sees the face.
+    EXPECT_EQ(x > kWidth / 2, side == 0);
+  }
+  const auto [centroid, dark] = darkCentroid(rasterizer);  // of the whole image
+  EXPECT_GT(dark, 50) << "both pupils should show";
+  EXPECT_NEAR(centroid.x, kWidth / 2.0, 10) << "as much of one as of the other";
+}
+
+TEST(Avatar, EyesTurnWithTheGaze) {
+  const AvatarRenderer renderer(face::testing::testModel());
+  Rasterizer rasterizer({kWidth, kHeight});
+  const auto straight = eyeCentroids(renderer, lookingAt(0, 0));
+  const auto toLeft = eyeCentroids(renderer, lookingAt(0.3, 0)), toRight = eyeCentroids(renderer, lookingAt(-0.3, 0));
+  // Up and down less far: looking up 0.3 rad hides most of the pupil under the upper lid.
+  const auto up = eyeCentroids(renderer, lookingAt(0, 0.2)), down = eyeCentroids(renderer, lookingAt(0, -0.2));
+  for (int eye = 0; eye < 2; ++eye) {
+    SCOPED_TRACE(eye == 0 ? "the subject's right eye (image left)" : "the subject's left eye (image right)");
+    for (const auto& centroids : {straight, toLeft, toRight, up, down}) ASSERT_GT(centroids[eye].second, 10);
+    const cv::Point2d centre = straight[eye].first;
+    // The subject's left is the image's right (the avatar faces the viewer, not mirrored). An
+    // eyeball of radius r turned by 0.3 rad moves its pupil by about r·sin 0.3 ≈ 0.45 cm.
+    EXPECT_GT(toLeft[eye].first.x - centre.x, 4.0);
+    EXPECT_LT(toRight[eye].first.x - centre.x, -4.0);
+    EXPECT_LT(std::abs(toLeft[eye].first.y - centre.y), 3.0);
+    EXPECT_LT(up[eye].first.y - centre.y, -2.0);  // up is towards the image's top
+    EXPECT_GT(down[eye].first.y - centre.y, 2.0);
+    EXPECT_LT(std::abs(down[eye].first.x - centre.x), 3.0);
+  }
+  // An eye whose pupil was not found looks straight ahead whatever its angles say.
+  auto unfound = lookingAt(0.3, 0.3);
+  unfound.leftEye.found = unfound.rightEye.found = false;
+  const cv::Mat a = renderAvatar(renderer, unfound, rasterizer);
+  const cv::Mat b = renderAvatar(renderer, lookingAt(0, 0), rasterizer);
+  EXPECT_EQ(differentPixels(a, b, cv::Rect(0, 0, kWidth, kHeight)), 0);
 }
 
 // ---- Overlay ----
