@@ -17,9 +17,10 @@ def write(target, name, data):
 
 
 # Face model (nodes/face_model/model_file.cpp), without the trailing checksum that the fuzz
-# target appends: 4 vertices, 2 triangles, 1 identity mode, the 53 expressions.
+# target appends: 4 vertices, 2 triangles, 1 identity mode, the 53 expressions; format
+# version 2: two eyeballs of 4 vertices and 2 triangles each.
 V, T, N, E = 4, 2, 1, 53
-m = b"DDEFACE\0" + struct.pack("<I", 1) + struct.pack("<4I", V, T, N, E)
+m = b"DDEFACE\0" + struct.pack("<I", 2) + struct.pack("<4I", V, T, N, E)
 for j in range(E):
     name = ("expr%02d" % j).encode()
     m += struct.pack("<I", len(name)) + name
@@ -32,6 +33,13 @@ m += struct.pack("<I", 2) + struct.pack("<I2i", 2, 0, 1) + struct.pack("<I3i", 3
 m += struct.pack("<17d", *[k / 16 for k in range(17)])
 m += struct.pack("<4i", 1, 0, 3, 2)
 m += struct.pack("<I", 2) + struct.pack("<2d", 0.5, 0.9)
+m += struct.pack("<I", 2)
+for side in (1, -1):
+    m += struct.pack("<2I", 4, 2)
+    m += struct.pack("<12f", side, 0, -1, side + 1, 0, 0, side, 1, 0, side, 0, 1)
+    m += struct.pack("<6i", 0, 1, 2, 0, 2, 3)
+    m += struct.pack("<7f", side, 0, 0, 0, 0, -1, 1.0)  # centre, forward, radius
+    m += struct.pack("<%df" % (3 * N), *([0.05] * (3 * N)))
 write("face_model", "tiny_model", m)
 
 # 2D landmark regressor (nodes/regression/landmark_model_2d.cpp, boosted_regressor.cpp):
