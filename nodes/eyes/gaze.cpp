@@ -39,10 +39,21 @@ EyeballPlacement placeEyeball(const Eigen::Matrix3Xd& modelLandmarks, bool leftE
 
 tracking::EyeGaze gazeFromPupil(const Eigen::Vector2d& pupil, bool leftEye,
                                 const face::RigidPose& pose, const face::Camera& camera,
-                                const Eigen::Matrix3Xd& modelLandmarks) {
+                                const Eigen::Matrix3Xd& modelLandmarks,
+                                const Eigen::Matrix2Xd* landmarks) {
   const EyeballPlacement eye = placeEyeball(modelLandmarks, leftEye);
   const Eigen::Matrix3d R = pose.rotation.normalized().toRotationMatrix();
-  const Eigen::Vector3d C = R * eye.centre + pose.translation;  // camera space
+  Eigen::Vector3d C = R * eye.centre + pose.translation;  // camera space
+  if (landmarks) {
+    // Slide the eyeball parallel to the image plane so that the model's corner midpoint
+    // projects onto the observed one.
+    const int first = leftEye ? 42 : 36;
+    Eigen::Vector2d miss = Eigen::Vector2d::Zero();
+    for (const int k : {first, first + 3}) {
+      miss += 0.5 * (landmarks->col(k) - project(R * modelLandmarks.col(k) + pose.translation, camera));
+    }
+    C.head<2>() += (C.z() / camera.focal) * miss;
+  }
   const Eigen::Vector3d d =
       Eigen::Vector3d((pupil.x() - camera.principalPoint.x()) / camera.focal,
                       (pupil.y() - camera.principalPoint.y()) / camera.focal, 1.0).normalized();
@@ -81,7 +92,7 @@ tracking::EyeGaze locateGaze(const cv::Mat& gray, const Eigen::Matrix2Xd& landma
   const EyeObservation seen = locatePupil(gray, eyeLandmarks(landmarks, leftEye), options);
   if (observation) *observation = seen;
   if (!seen.found) return {};
-  return gazeFromPupil(seen.pupil, leftEye, pose, camera, modelLandmarks);
+  return gazeFromPupil(seen.pupil, leftEye, pose, camera, modelLandmarks, &landmarks);
 }
 
 tracking::EyeGaze locateGaze(const cv::Mat& gray, const tracking::Landmarks2d& landmarks, bool leftEye,
@@ -94,7 +105,7 @@ tracking::EyeGaze locateGaze(const cv::Mat& gray, const tracking::Landmarks2d& l
 
 EyeLookRange defaultEyeLookRange() {
   constexpr double kDegree = 3.14159265358979323846 / 180.0;
-  return {20 * kDegree, 20 * kDegree, 15 * kDegree, 15 * kDegree};
+  return {20 * kDegree, 20 * kDegree, 15 * kDegree, 15 * kDegree};  // see gaze.h
 }
 
 void eyeLookWeights(const tracking::EyeGaze& left, const tracking::EyeGaze& right,

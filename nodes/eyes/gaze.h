@@ -34,12 +34,12 @@ namespace dde::eyes {
 inline constexpr double kCornerWidth = 2.687;  // cm, ICT neutral, corner to corner
 // Eyeball centre minus the corner midpoint (model axes, cm, at kCornerWidth; x for the left
 // eye, negated for the right one).
-inline constexpr double kCentreOffset[3] = {-0.0505, -0.2607, 1.0314};
+inline constexpr double kCentreOffset[3] = {-0.0505, -0.2604, 1.0311};
 inline constexpr double kEyeballRadius = 1.523;  // cm: the sclera sphere (for drawing/tests)
 inline constexpr double kPupilRadius = 1.608;    // cm: centre to the pupil centroid
 // ICT's neutral pupil direction from the centre: yaw (outwards for each eye) and pitch.
-inline constexpr double kRestYaw = 0.1196;    // rad (6.85°): atan2(0.1917, 1.5967), left eye +
-inline constexpr double kRestPitch = 0.0088;  // rad (0.51°): asin(0.0142 / 1.608)
+inline constexpr double kRestYaw = 0.1195;    // rad (6.85°), outwards (+ for the left eye)
+inline constexpr double kRestPitch = 0.0088;  // rad (0.51°), up
 
 // An eyeball posed in the model: centre (model space, cm) and pupil-sphere radius.
 struct EyeballPlacement {
@@ -50,10 +50,14 @@ struct EyeballPlacement {
 // From the 68 model-space landmark points (3 x 68, LandmarkEvaluator::modelPoints).
 EyeballPlacement placeEyeball(const Eigen::Matrix3Xd& modelLandmarks, bool leftEye);
 
-// The gaze of an eye whose pupil is at `pupil` (frame pixels). found = true.
+// The gaze of an eye whose pupil is at `pupil` (frame pixels). found = true. With the frame's
+// 68 landmarks (2 x 68) the eyeball is first slid parallel to the image plane until the
+// model's eye-corner midpoint projects onto the landmarks' one: the 2D landmarks (which carry
+// DDE's displacements) place the eye more closely than the rigid pose does.
 tracking::EyeGaze gazeFromPupil(const Eigen::Vector2d& pupil, bool leftEye,
                                 const face::RigidPose& pose, const face::Camera& camera,
-                                const Eigen::Matrix3Xd& modelLandmarks);
+                                const Eigen::Matrix3Xd& modelLandmarks,
+                                const Eigen::Matrix2Xd* landmarks = nullptr);
 
 // The pupil in the frame for a gaze (the inverse of gazeFromPupil, for tests and drawing).
 Eigen::Vector2d pupilFromGaze(double yaw, double pitch, bool leftEye, const face::RigidPose& pose,
@@ -74,8 +78,13 @@ tracking::EyeGaze locateGaze(const cv::Mat& gray, const tracking::Landmarks2d& l
                              EyeObservation* observation = nullptr,
                              const PupilOptions& options = {});
 
-// The eye rotation at which an eyeLook weight reaches 1, radians (see gaze.cpp on how they
-// were chosen).
+// The eye rotation at which an eyeLook weight reaches 1, radians. ICT's eyeLook*_L/R shapes do
+// not move the eyeball vertices at all (ICT turns the eyeballs outside its blendshapes); they
+// turn the lid parts that lie on the eyeball (occlusion and lacrimal meshes) about its centre
+// by In 6.1°, Out 5.7°, Up 7.6°, Down 14.7° (tests/eyes/measure_ict_eyes.py). Lids follow the
+// eye about 1:1 only in downgaze, so: Down 15°; Up 15°; In and Out 20°, which is also the
+// middle of MediaPipe's scale on the sample clips (least squares of its (Out - In) on our yaw
+// and back: 14-31° per unit weight).
 struct EyeLookRange {
   double in, out, up, down;
 };

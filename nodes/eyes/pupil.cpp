@@ -56,6 +56,7 @@ const Offsets& offsets() {
 double score(const std::vector<int>& value, int x, int y) {
   const Offsets& o = offsets();
   const int* centre = value.data() + (y + kPad) * kStride + (x + kPad);
+  if (*centre < 0) return -1e9;  // centres inside the lids only
   int discSum = 0, discCount = 0, ringSum = 0, ringCount = 0;
   for (const int k : o.disc) {
     const int v = centre[k];

@@ -1,5 +1,9 @@
 # Gaze: the pupil locator, the eyeball model and the eyeLook weights (nodes/eyes).
-# The evaluation against MediaPipe on the sample clips (a tool: see pupil_eval.cpp).
 find_package(ZLIB REQUIRED)
+dde_test(eyes_test SOURCES eyes_test.cpp MODULES dde_eyes dde_face_model
+  LINK dde_framework ZLIB::ZLIB ${OpenCV_LIBS} TIMEOUT 120)
+dde_benchmark(eyes_bench SOURCES eyes_bench.cpp MODULES dde_eyes dde_face_model
+  LINK dde_framework ${OpenCV_LIBS} benchmark::benchmark_main)
+# The evaluation against MediaPipe on the sample clips (a tool: see pupil_eval.cpp).
 add_executable(pupil_eval pupil_eval.cpp)
 dde_link_modules(pupil_eval dde_eyes dde_face_model dde_framework yaml-cpp ZLIB::ZLIB ${OpenCV_LIBS})

@@ -187,7 +187,7 @@ int main(int argc, char** argv) {
     std::ofstream dump;
     if (args.count("--dump")) {
       dump.open(args["--dump"]);
-      dump << "frame,eye,found,x,y,mpx,mpy,width,error,offx,offy,mpoffx,mpoffy,yaw,pitch,contrast,opening";
+      dump << "frame,eye,found,x,y,mpx,mpy,width,error,offx,offy,mpoffx,mpoffy,ourmpoffx,ourmpoffy,yaw,pitch,contrast,opening";
       for (const char* n : kLook) dump << ',' << n << ",mp_" << n;
       dump << '\n';
     }
@@ -232,7 +232,7 @@ int main(int argc, char** argv) {
         seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         ++calls;
         if (withRecord && seen[eye].found) {
-          gaze[eye] = eyes::gazeFromPupil(seen[eye].pupil, left, r->second.pose, camera, modelPoints);
+          gaze[eye] = eyes::gazeFromPupil(seen[eye].pupil, left, r->second.pose, camera, modelPoints, &landmarks);
         }
         // MediaPipe's iris centre nearest this eye's MediaPipe corners' midpoint.
         const Eigen::Vector2d c0 = mpEye.col(6 * eye), c3 = mpEye.col(6 * eye + 3);
@@ -243,7 +243,8 @@ int main(int argc, char** argv) {
         ++tried[eye];
         double err = NAN;
         const Eigen::Vector2d mpOff = eyeOffset(iris, c0, c3);
-        Eigen::Vector2d off(NAN, NAN);
+        Eigen::Vector2d off(NAN, NAN), ourMpOff(NAN, NAN);  // ours in our / MediaPipe's eye frame
+        if (seen[eye].found) ourMpOff = eyeOffset(seen[eye].pupil, c0, c3);
         if (seen[eye].found) {
           ++found[eye];
           err = (seen[eye].pupil - iris).norm() / width;
@@ -256,7 +257,8 @@ int main(int argc, char** argv) {
         if (dump.is_open()) {
           dump << index << ',' << (left ? "L" : "R") << ',' << seen[eye].found << ',' << seen[eye].pupil.x() << ','
                << seen[eye].pupil.y() << ',' << iris.x() << ',' << iris.y() << ',' << width << ',' << err << ','
-               << off.x() << ',' << off.y() << ',' << mpOff.x() << ',' << mpOff.y() << ',' << gaze[eye].yaw << ','
+               << off.x() << ',' << off.y() << ',' << mpOff.x() << ',' << mpOff.y() << ',' << ourMpOff.x() << ','
+               << ourMpOff.y() << ',' << gaze[eye].yaw << ','
                << gaze[eye].pitch << ',' << seen[eye].contrast << ',' << seen[eye].opening;
         }
         if (!imageDir.empty() && index % 50 == 0) {

@@ -1,0 +1,37 @@
+// The pupil locator's and the gaze's cost per eye, one core (the tracker runs ~200 frames/s,
+// two eyes each): drawn eyes as wide as the sample clips' (~18 px) and twice that.
+#include <benchmark/benchmark.h>
+
+#include "nodes/eyes/gaze.h"
+#include "nodes/eyes/pupil.h"
+#include "tests/eyes/synthetic_eye.h"
+
+namespace {
+
+void BM_LocatePupil(benchmark::State& state) {
+  const auto eye = dde::eyes::testing::drawEye(static_cast<double>(state.range(0)), 0.08, -0.02);
+  for (auto _ : state) {
+    auto seen = dde::eyes::locatePupil(eye.gray, eye.landmarks);
+    benchmark::DoNotOptimize(seen);
+  }
+}
+BENCHMARK(BM_LocatePupil)->Arg(18)->Arg(40)->Unit(benchmark::kMicrosecond);
+
+void BM_LocateGaze(benchmark::State& state) {
+  const auto eye = dde::eyes::testing::drawEye(static_cast<double>(state.range(0)), 0.08, -0.02);
+  Eigen::Matrix2Xd landmarks = Eigen::Matrix2Xd::Zero(2, 68);
+  landmarks.middleCols<6>(42) = eye.landmarks;
+  Eigen::Matrix3Xd model = Eigen::Matrix3Xd::Zero(3, 68);
+  model.col(42) << 1.844, -3.252, -9.196;
+  model.col(45) << 4.459, -3.432, -8.603;
+  dde::face::RigidPose pose;
+  dde::face::Camera camera;
+  camera.principalPoint = {100, 75};
+  for (auto _ : state) {
+    auto gaze = dde::eyes::locateGaze(eye.gray, landmarks, true, pose, camera, model);
+    benchmark::DoNotOptimize(gaze);
+  }
+}
+BENCHMARK(BM_LocateGaze)->Arg(18)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
