@@ -12,8 +12,8 @@ namespace dde::eyes {
 namespace {
 
 // The normalised crop: kNormWidth px per eye width, the corner midpoint at (kCropCx, kCropCy).
-constexpr int kCropWidth = 48;   // 1.5 eye widths
-constexpr int kCropHeight = 30;  // ~0.95 eye widths
+constexpr int kCropWidth = kNormWidth * 3 / 2;   // 1.5 eye widths
+constexpr int kCropHeight = kNormWidth * 15 / 16;  // ~0.94 eye widths
 constexpr double kCropCx = 0.5 * (kCropWidth - 1);
 constexpr double kCropCy = 0.5 * (kCropHeight - 1);
 constexpr double kLidGrow = 1.0;       // the lid polygon is enlarged by this many crop px
@@ -23,7 +23,7 @@ constexpr double kMinDiscShare = 0.2;  // of the disc that must be inside the li
 constexpr double kMinRingShare = 0.1;
 
 // The masked crop is padded by kPad on every side so that every offset stays inside.
-constexpr int kPad = 12;  // >= ceil(kRingOuter · kIrisRadius · kNormWidth) = 11
+constexpr int kPad = static_cast<int>(kRingOuter * kIrisRadius * kNormWidth) + 2;  // > the ring's reach
 constexpr int kStride = kCropWidth + 2 * kPad;
 
 struct Offsets {
