@@ -138,7 +138,7 @@ EyeObservation locatePupil(const cv::Mat& gray, const Eigen::Matrix<double, 2, 6
     for (int x = 0; x < kCropWidth; ++x) row[x] = m[x] ? c[x] : -1;
   }
 
-  // Candidates: the opening's box, up to half a radius beyond it vertically; coarse (step 2)
+  // Candidates: the opening's box (score() rejects centres outside the lids); coarse (step 2)
   // then every pixel around the best.
   const double radius = kIrisRadius * kNormWidth;
   const int x0 = std::max(0, static_cast<int>(std::floor(minX)));

@@ -9,9 +9,10 @@
 // disc minus that of the disc, each counting only pixels inside the lid polygon, which is what
 // takes out the lid bias: a lid that covers the top of the iris hides the top of the disc and
 // of the ring alike, so the visible part still peaks at the true centre, where a centroid of
-// dark pixels would slide away from the lid. Centres may lie outside the opening (an iris
-// half under a lid). The best candidate is refined to sub-pixel precision by a parabola through
-// its neighbours' scores and mapped back to the frame.
+// dark pixels would slide away from the lid. Centres must lie inside the (enlarged) opening:
+// allowed above it, a nearly shut eye put the centre on the dark lashes or lid crease. The
+// best candidate is refined to sub-pixel precision by a parabola through its neighbours'
+// scores and mapped back to the frame.
 //
 // Not found: an eye narrower than minWidthPixels, a nearly closed eye (mean lid distance below
 // minOpening eye widths), an eye crop outside the frame, or no dark disc (contrast below
