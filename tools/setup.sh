@@ -24,7 +24,7 @@ packages=(
   libtbb-dev libyaml-cpp-dev libspdlog-dev libeigen3-dev
   libopencv-dev opencv-data liblbfgspp-dev liblo-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libdlib-dev libdlib-data clang-14 libclang-rt-14-dev
+  libdlib-dev libdlib-data clang-14 libclang-rt-14-dev zlib1g-dev
 )
 missing=()
 for package in "${packages[@]}"; do

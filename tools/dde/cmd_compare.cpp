@@ -1,10 +1,15 @@
-// `dde compare`: a recorded tracking (JSON lines of JsonlRecorder) of a video beside dlib's
-// per-frame detection + ERT landmarks on the same video: the share of frames tracked, the
-// median landmark distance between the two, and each one's temporal jitter — the mean
-// distance of every landmark from its 5-frame centred moving average, as a fraction of the
-// inter-ocular distance (outer eye corners 36-45), over frames whose whole window is tracked.
+// `dde compare`: a recorded tracking (JSON lines of JsonlRecorder) of a video beside a peer's
+// landmarks on it.
+// - `--video`: dlib's per-frame detection + ERT landmarks, run here on the video: the share of
+//   frames tracked, the median landmark distance between the two, and each one's temporal
+//   jitter — the mean distance of every landmark from its 5-frame centred moving average, as a
+//   fraction of the inter-ocular distance (outer eye corners 36-45), over frames whose whole
+//   window is tracked.
+// - `--reference`: MediaPipe FaceLandmarker's recorded output (CSV or CSV.gz): per-blendshape
+//   correlation and p5..p95 spreads, blink events, gaze, landmark distance and jitter
+//   (tools/dde/reference_compare.h, the figures of ../shared/tools/score_blend.py), and with
+//   `--plot` a PNG of the main curves of both over time.
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <optional>
@@ -13,11 +18,11 @@
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include "nodes/regression/dlib_peer.h"
 #include "tools/dde/args.h"
 #include "tools/dde/command.h"
+#include "tools/dde/reference_compare.h"
 
 namespace {
 
@@ -27,27 +32,7 @@ using Track = std::map<std::int64_t, Points>;  // frame → 68 points (tracked f
 
 double interOcular(const Points& p) { return (p.row(36) - p.row(45)).norm(); }
 
-Track readTracks(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error("cannot read the tracking file " + file);
-  Track track;
-  int lineNumber = 0;
-  for (std::string line; std::getline(in, line);) {
-    ++lineNumber;
-    try {
-      const YAML::Node frame = YAML::Load(line);  // JSON is YAML
-      const YAML::Node faces = frame["faces"];
-      if (!faces || faces.size() == 0) continue;
-      Points points(68, 2);
-      for (int k = 0; k < 68; ++k)
-        points.row(k) << faces[0]["landmarks"][k][0].as<double>(), faces[0]["landmarks"][k][1].as<double>();
-      track[frame["frame"].as<std::int64_t>()] = points;
-    } catch (const YAML::Exception& e) {
-      throw std::runtime_error(file + ":" + std::to_string(lineNumber) + ": not a tracking record (" + e.msg + ")");
-    }
-  }
-  return track;
-}
+Track readTracks(const std::string& file) { return compare::readRecording(file).landmarks; }
 
 // Mean over landmarks and frames of |p − centred 5-frame average| / IOD.
 std::optional<double> jitter(const Track& track) {
@@ -77,21 +62,49 @@ std::string percent(std::optional<double> value) {
   return text;
 }
 
+int compareWithReference(const std::string& tracks, const std::string& referenceFile, const std::string& plotFile) {
+  const compare::Recording ours = compare::readRecording(tracks);
+  const compare::Reference reference = compare::readReference(referenceFile);
+  const compare::Report report = compare::score(ours, reference);
+  std::printf("reference: %s\n%s", referenceFile.c_str(), compare::format(report).c_str());
+  if (!plotFile.empty()) {
+    compare::plot(ours, reference, report, plotFile);
+    std::printf("plot: %s\n", plotFile.c_str());
+  }
+  return 0;
+}
+
 int runCompare(const std::vector<std::string>& args) {
   cli::ArgParser parser("dde compare",
-                        "Compare a recorded tracking (JSON lines from JsonlRecorder) of a video with dlib's "
-                        "per-frame HOG detection + ERT landmarks on the same video: frames tracked, median "
+                        "Compare a recorded tracking (JSON lines from JsonlRecorder) of a video with a peer's output on it. "
+                        "With --video: dlib's per-frame HOG detection + ERT landmarks on the video: frames tracked, median "
                         "landmark distance to dlib (overall and per 250 frames), and the jitter of both (mean distance of each landmark from "
-                        "its 5-frame centred moving average, % of the inter-ocular distance).");
-  parser.option("video", "FILE", "the video that was tracked");
+                        "its 5-frame centred moving average, % of the inter-ocular distance). "
+                        "With --reference: MediaPipe FaceLandmarker's recorded output on the same video "
+                        "(frame,ms,face,<blendshapes>,x0,y0,...; CSV or gzip CSV): per blendshape the Pearson correlation "
+                        "(also with the mirrored Left/Right name), mean difference and both p5..p95 spreads, the mean of the 12 "
+                        "key shapes' correlations, blink events caught and false, gaze correlations, and the landmark jitter of "
+                        "both and distance to it on the 68 points (the figures of score_blend.py). Either or both.");
+  parser.option("video", "FILE", "the video that was tracked (compare with dlib run on it)");
   parser.option("tracks", "FILE", "its tracking, JSON lines (e.g. out/tracks.jsonl)");
+  parser.option("reference", "FILE", "MediaPipe FaceLandmarker output on the same video, .csv or .csv.gz");
+  parser.option("plot", "FILE.png", "with --reference: draw jawOpen, mouthSmile, eyeBlink, browInnerUp and gaze of both over time");
   if (auto status = parser.parse(args)) return *status;
-  if (!parser.has("video") || !parser.has("tracks")) {
-    std::cerr << "dde compare: --video and --tracks are required\n" << parser.help();
+  if (!parser.has("tracks") || (!parser.has("video") && !parser.has("reference"))) {
+    std::cerr << "dde compare: --tracks and at least one of --video and --reference are required\n" << parser.help();
     return 2;
   }
-  if (!regression::DlibLandmarkPeer::available())
+  if (parser.has("plot") && !parser.has("reference")) {
+    std::cerr << "dde compare: --plot needs --reference\n" << parser.help();
+    return 2;
+  }
+  if (parser.has("video") && !regression::DlibLandmarkPeer::available())
     throw std::runtime_error("this build has no dlib (install libdlib-dev and libdlib-data, then rebuild)");
+  if (parser.has("reference")) {
+    compareWithReference(parser.get("tracks"), parser.get("reference"), parser.get("plot"));
+    if (!parser.has("video")) return 0;
+    std::printf("\n");
+  }
   const Track ours = readTracks(parser.get("tracks"));
   cv::VideoCapture video(parser.get("video"));
   if (!video.isOpened()) throw std::runtime_error("cannot open the video " + parser.get("video"));
@@ -139,4 +152,4 @@ int runCompare(const std::vector<std::string>& args) {
 
 }  // namespace
 
-DDE_COMMAND(compare, "a recorded tracking beside dlib's per-frame landmarks: distance and jitter", runCompare);
+DDE_COMMAND(compare, "a recorded tracking beside dlib's landmarks or MediaPipe's recorded output: blendshapes, distance, jitter", runCompare);

@@ -1,0 +1,9 @@
+# The `dde` tool's own code (tools/dde): `dde compare --reference`'s reading and scoring of
+# MediaPipe FaceLandmarker output, on synthetic files written at test time.
+find_package(ZLIB REQUIRED)
+dde_test(reference_compare_tests
+  SOURCES reference_compare_test.cpp
+  LINK dde_reference_compare ZLIB::ZLIB ${OpenCV_LIBS}
+  LABELS tools
+  TIMEOUT 60)
+add_dependencies(reference_compare_tests dde)
