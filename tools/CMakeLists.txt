@@ -17,3 +17,10 @@ target_compile_definitions(dde PRIVATE DDE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(dde PRIVATE dde_framework dde_reference_compare)
 get_property(all_modules GLOBAL PROPERTY DDE_MODULES)
 dde_link_modules(dde ${all_modules})
+
+# A research tool: where the expression is lost on its way to the blendshapes (models/expressions.md).
+add_executable(expression_study ${CMAKE_CURRENT_SOURCE_DIR}/expression_study.cpp)
+set_target_properties(expression_study PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_include_directories(expression_study PRIVATE ${CMAKE_SOURCE_DIR})
+target_link_libraries(expression_study PRIVATE dde_framework)
+dde_link_modules(expression_study ${all_modules})

@@ -1,5 +1,7 @@
 #include "nodes/adaptation/dem_adapter.h"
 
+#include "nodes/face_model/landmark_expressions.h"
+
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
@@ -36,7 +38,8 @@ fitting::FitOptions refitOptions(const AdapterOptions& options) {
 }  // namespace
 
 DemAdapter::DemAdapter(const face::FaceModel& model, Calibration initial, AdapterOptions options)
-    : model_(model), options_(options), refitter_(model, refitOptions(options)), calibration_(std::move(initial)) {
+    : model_(model), options_(options), expressionUpper_(face::landmarkExpressionBounds(model)),
+      refitter_(model, refitOptions(options)), calibration_(std::move(initial)) {
   if (calibration_.identity.size() == 0) calibration_.identity = Eigen::VectorXd::Zero(model.identityCount());
   if (calibration_.identity.size() != model.identityCount())
     throw std::invalid_argument("the initial identity has " + std::to_string(calibration_.identity.size()) +
@@ -53,7 +56,8 @@ void DemAdapter::addKeyframe(const fitting::Observation& image, const fitting::S
     throw std::invalid_argument("the tracked shape has " + std::to_string(tracked.expression.size()) +
                                 " expression weights, the face model " + std::to_string(model_.expressionCount()));
   const double sigma = options_.noisePixels > 0 ? options_.noisePixels : options_.noiseFraction * faceSize(image.points);
-  keyframes_.push_back({image, tracked, tracked, flatten(image.points), sigma * sigma});
+  keyframes_.push_back({image, tracked, tracked, flatten(image.points), sigma * sigma,
+                        fitting::expressionSparsityWeights(model_, image.points, sigma, options_.expressionSparsity)});
   adapt();
 }
 
@@ -110,12 +114,12 @@ double DemAdapter::keyframeEnergy(const face::LandmarkEvaluator& evaluator, cons
   const face::Camera camera{focal, keyframe.image.principalPoint};
   const face::Landmarks projected = evaluator.evaluate(shape.expression, shape.pose, camera, &shape.bindings);
   const double data = (keyframe.target - flatten(projected.image)).squaredNorm();
-  return data + keyframe.sigma2 * (shape.expression.squaredNorm() + options_.expressionSparsity * shape.expression.sum());
+  return data + keyframe.sigma2 * shape.expression.squaredNorm() + keyframe.sparsity.dot(shape.expression);
 }
 
 // Levenberg-Marquardt on all unknowns at once — the shared (u, log f) and every keyframe's
 // (ω, t, e) — minimising
-//   Σ_l [ |s_l − Π_f(R_l·B(u)e_l + t_l)|² + σ_l²(|e_l|² + w_s·Σe_l) ] + σ̄²|u|² [+ the focal prior]
+//   Σ_l [ |s_l − Π_f(R_l·B(u)e_l + t_l)|² + σ_l²|e_l|² + λ_l·e_l ] + σ̄²|u|² [+ the focal prior]
 // with the contour vertices frozen. The keyframes' blocks meet only through the shared
 // unknowns, so each step eliminates them (Schur complement) and costs linearly in the
 // keyframes. e ∈ [0,1]: a weight at a bound that the gradient pushes outwards is held there
@@ -180,12 +184,13 @@ void DemAdapter::solveJointly() {
       // The expressions' gradient decides which weights stay at their bound for this step.
       const Eigen::VectorXd expressionG =
           j.expression.transpose() * residual -
-          keyframe.sigma2 * (shape.expression.array() + 0.5 * options_.expressionSparsity).matrix();
+          keyframe.sigma2 * shape.expression - 0.5 * keyframe.sparsity;
       Block& b = blocks[l];
       b.free = {0, 1, 2, 3, 4, 5};
       for (int i = 0; i < expressions; ++i) {
         const double value = shape.expression[i], push = expressionG[i];
-        if (!((value <= 0 && push < 0) || (value >= 1 && push > 0))) b.free.push_back(kPose + i);
+        const double upper = expressionUpper_[i];
+        if (upper > 0 && !((value <= 0 && push < 0) || (value >= upper && push > 0))) b.free.push_back(kPose + i);
       }
       const int m = static_cast<int>(b.free.size());
       Eigen::MatrixXd local(2 * face::kLandmarkCount, m);
@@ -233,7 +238,7 @@ void DemAdapter::solveJointly() {
         t = Eigen::Vector3d(t.x() / t.z() + step[3], t.y() / t.z() + step[4], 1.0) * z;
         for (int a = kPose; a < static_cast<int>(b.free.size()); ++a) {
           double& weight = shape.expression[b.free[a] - kPose];
-          weight = std::clamp(weight + step[a], 0.0, 1.0);
+          weight = std::clamp(weight + step[a], 0.0, expressionUpper_[b.free[a] - kPose]);
         }
         valid = step.allFinite() && shape.pose.translation.z() > 1.0;  // in front of the camera
       }

@@ -10,10 +10,10 @@
 // f trade against each other along a long, flat valley that alternating blocks crawl along.
 // So each step solves them together: Levenberg-Marquardt on
 //
-//   E = Σ_l [ |s_l − Π_f(R_l·B(u)e_l + t_l)|² + σ_l²(|e_l|² + w_s·Σe_l) ] + σ̄²|u|² [+ focal prior],  e ∈ [0,1]
+//   E = Σ_l [ |s_l − Π_f(R_l·B(u)e_l + t_l)|² + σ_l²|e_l|² + λ_l·e_l ] + σ̄²|u|² [+ focal prior],  e ∈ [0,1]
 //
-// over (u, log f) and every keyframe's (ω, t, e) at once — fitting::Fitter's energy with a
-// weaker sparsity prior w_s (see AdapterOptions), solved with a Schur complement over the
+// over (u, log f) and every keyframe's (ω, t, e) at once — fitting::Fitter's energy (λ_l its
+// sparsity prior, w_s·σ_l·|J|, with the adapter's own w_s), solved with a Schur complement over the
 // keyframes' blocks (cost linear in the keyframes) — in `rounds` rounds that each first
 // re-bind the contour landmarks to the nearest silhouette point (fitting's sliding contour).
 // Each translation is solved for as (t_x/t_z, t_y/t_z, log(t_z/f)), which makes the valley a
@@ -46,10 +46,11 @@ struct AdapterOptions {
   // and the expression priors against the landmark error.
   double noiseFraction = 0.01;  // of the face size
   double noisePixels = 0;       // when > 0, σ in pixels instead (e.g. synthetic noise)
-  // w_s of the expressions' sparsity prior σ²·w_s·Σe in the joint solve (fitting::FitOptions
-  // uses 100, and so does the re-fit). Measured on tests/adaptation's sequence: at 100 the
-  // prior's pull on e biases f 5% low (663 px of 700), at 10 f ends within 1-2%.
-  double expressionSparsity = 10.0;
+  // w_s of the expressions' sparsity prior λ = w_s·σ·|J| in the joint solve, as
+  // fitting::FitOptions::expressionSparsity (whose default the re-fit uses). A strong prior
+  // pulls e down and biases f (measured with the earlier σ²·w_s form on tests/adaptation's
+  // sequence: f 5% low at w_s = 100, within 1-2% at 10).
+  double expressionSparsity = 0.5;
   // Contour re-selection + joint solve per step, and when a solve stops. Measured on
   // tests/adaptation's sequence before the re-fit was added (the selector then got the
   // solve's vectors, 39 keyframes; f at 400 frames, identity error, ms per step): 2 rounds at
@@ -102,6 +103,7 @@ class DemAdapter {
     fitting::ShapeFit solved;  // (e, R, t) of the joint solve, its next start
     Eigen::VectorXd target;   // the landmarks as the Jacobians' 136-vector
     double sigma2 = 0;        // σ² of its landmarks
+    Eigen::VectorXd sparsity; // λ of its sparsity prior (fitting::expressionSparsityWeights)
   };
   void adapt();
   void rebindContours();
@@ -111,6 +113,7 @@ class DemAdapter {
 
   const face::FaceModel& model_;
   AdapterOptions options_;
+  Eigen::VectorXd expressionUpper_;  // e's upper bounds (face::landmarkExpressionBounds)
   fitting::Fitter refitter_;
   Calibration calibration_;
   std::vector<Keyframe> keyframes_;

@@ -1,5 +1,7 @@
 #include "nodes/fitting/fitting.h"
 
+#include "nodes/face_model/landmark_expressions.h"
+
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
 #include <algorithm>
@@ -91,12 +93,14 @@ struct State {
 class FitRun {
  public:
   FitRun(const face::FaceModel& model, const FitOptions& options, const std::vector<Observation>& images)
-      : model_(model), options_(options), images_(images), evaluator_(model) {
+      : model_(model), options_(options), images_(images), evaluator_(model),
+        expressionUpper_(face::landmarkExpressionBounds(model)) {
     double meanSigma2 = 0;
     for (const auto& image : images_) {
       const double sigma =
           options_.noisePixels > 0 ? options_.noisePixels : options_.noiseFraction * faceSize(image.points);
       sigma2_.push_back(sigma * sigma);
+      sparsity_.push_back(expressionSparsityWeights(model_, image.points, sigma, options_.expressionSparsity));
       meanSigma2 += sigma * sigma;
       targets_.push_back(flatten(image.points));
     }
@@ -127,7 +131,7 @@ class FitRun {
     if (refresh) image.bindings = fittingBindings(i, image, focal);
     const Eigen::VectorXd r = residual(i, image, focal);
     double data = weights ? r.cwiseAbs2().dot(*weights) : r.squaredNorm();
-    return data + expressionWeight(i) * image.expression.squaredNorm() + sparsityWeight(i) * image.expression.sum();
+    return data + expressionWeight(i) * image.expression.squaredNorm() + sparsity_[i].dot(image.expression);
   }
 
   // The vertex choice the fit works with for this pose: the model's own when sliding is off,
@@ -255,9 +259,9 @@ class FitRun {
       const double lambda = expressionWeight(i);
       H.block(o + kPose, o + kPose, expressions, expressions).diagonal().array() += lambda;
       g.segment(o + kPose, expressions) -= lambda * image.expression;
-      g.segment(o + kPose, expressions).array() -= sparsityWeight(i);  // d/de of w·Σe (e ≥ 0)
+      g.segment(o + kPose, expressions) -= 0.5 * sparsity_[i];  // ½ d/de of λ·e (e ≥ 0), as the rows above
       lower.segment(o + kPose, expressions) = -image.expression;
-      upper.segment(o + kPose, expressions) = Eigen::VectorXd::Ones(expressions) - image.expression;
+      upper.segment(o + kPose, expressions) = expressionUpper_ - image.expression;
       if (fitIdentity) {
         const Eigen::MatrixXd& Ju = jacobians.identity;
         H.block(o, u0, perImage, identities).noalias() += J.transpose() * Ju;
@@ -283,7 +287,7 @@ class FitRun {
           const int o = perImage * i;
           image.pose.rotation = face::applyRotationUpdate(image.pose.rotation, step.segment<3>(o));
           image.pose.translation += step.segment<3>(o + 3);
-          image.expression = (image.expression + step.segment(o + kPose, expressions)).cwiseMax(0.0).cwiseMin(1.0);
+          image.expression = (image.expression + step.segment(o + kPose, expressions)).cwiseMax(0.0).cwiseMin(expressionUpper_);
           valid = valid && image.pose.translation.z() > 1.0;  // stay in front of the camera
         }
         if (fitIdentity) trial.identity += step.segment(u0, identities);
@@ -370,7 +374,6 @@ class FitRun {
 
  private:
   double expressionWeight(int i) const { return relaxation_ * options_.expressionPriorScale * sigma2_[i]; }
-  double sparsityWeight(int i) const { return options_.expressionSparsity * sigma2_[i]; }
   double identityWeight() const { return relaxation_ * identityWeight_; }
 
   const face::FaceModel& model_;
@@ -378,6 +381,8 @@ class FitRun {
   const std::vector<Observation>& images_;
   face::LandmarkEvaluator evaluator_;
   std::vector<double> sigma2_;
+  std::vector<Eigen::VectorXd> sparsity_;  // λ of each image's sparsity prior
+  Eigen::VectorXd expressionUpper_;        // e's upper bounds (face::landmarkExpressionBounds)
   std::vector<Eigen::VectorXd> targets_;
   double identityWeight_ = 0;
   double relaxation_ = 1;  // > 1 while a fresh fit is still finding its basin
@@ -497,7 +502,8 @@ ShapeFit Fitter::fitShape(const Observation& image, const Eigen::VectorXd& ident
   FitRun run(*model_, options, images);
   State state;
   state.identity = identity;
-  state.images = {ImageState{start->expression, start->pose, start->bindings}};
+  state.images = {ImageState{start->expression.cwiseMax(0.0).cwiseMin(face::landmarkExpressionBounds(*model_)),
+                              start->pose, start->bindings}};
   run.fitAtFocal(state, focal, false, false);
   return run.shapeFit(0, state.images[0], focal);
 }
@@ -544,6 +550,26 @@ Eigen::VectorXd mirrorExpression(const face::FaceModel& model, const Eigen::Vect
     if (partner >= 0) mirrored(partner) = expression(j);
   }
   return mirrored;
+}
+
+Eigen::VectorXd expressionLandmarkMotion(const face::FaceModel& model) {
+  Eigen::VectorXd motion = Eigen::VectorXd::Zero(model.expressionCount());
+  for (int vertex : model.landmarkVertices())
+    for (int axis = 0; axis < 2; ++axis)
+      motion += model.expressionBasis().row(3 * vertex + axis).transpose().cast<double>().cwiseAbs2();
+  return motion.cwiseSqrt();
+}
+
+double pixelsPerCentimetre(const face::FaceModel& model, const dataset::Landmarks& points) {
+  Eigen::Matrix2Xd frontal(2, kPoints);
+  for (int k = 0; k < kPoints; ++k) frontal.col(k) = model.neutral().col(model.landmarkVertices()[k]).head<2>().cast<double>();
+  const Eigen::Vector2d extent = frontal.rowwise().maxCoeff() - frontal.rowwise().minCoeff();
+  return faceSize(points) / extent.maxCoeff();
+}
+
+Eigen::VectorXd expressionSparsityWeights(const face::FaceModel& model, const dataset::Landmarks& points, double sigma,
+                                          double sparsity) {
+  return sparsity * sigma * pixelsPerCentimetre(model, points) * expressionLandmarkMotion(model);
 }
 
 face::RigidPose mirrorPose(const face::RigidPose& pose) {

@@ -2,14 +2,24 @@
 // §5.2 re-fitting and §4.2 first frame): given the landmarks S of one image, or of several
 // images of one person taken by one camera, find (f, u; e, R, t) minimising
 //
-//   E = Σ_images [ Σ_k |d_k|² + σ²·(w_e·|e|² + w_s·Σ_j e_j) ] + σ²·|u|²,
+//   E = Σ_images [ Σ_k |d_k|² + σ²·w_e·|e|² + Σ_j λ_j·e_j ] + σ²·|u|²,   λ_j = w_s·σ·|J_j|
 //   d_k = s_k − Π_f(R·(B(u)e)[v_k] + t),   e in [0,1]
 //
 // σ is the assumed landmark noise (FitOptions::noiseFraction of the face size, or
 // noisePixels), which makes σ²|u|² the Gaussian prior u ~ N(0, I) of ICT's pre-scaled
-// identity modes (a MAP estimate). The sparsity term w_s·Σe keeps the fit from spreading small
-// weights over look-alike shapes (measured: mean expression error 0.10 → 0.005 on synthetic
-// faces); the small w_e·|e|² keeps expressions no landmark sees (eyeLook*) at 0.
+// identity modes (a MAP estimate). The sparsity term Σ λ_j·e_j keeps the fit from spreading
+// small weights over look-alike shapes; the small w_e·|e|² keeps expressions no landmark sees
+// (eyeLook*) at 0. λ_j is scaled by |J_j|, how far expression j at full weight moves the 68
+// landmarks in this image (pixels; the frontal mean face's landmark motion times the face's
+// pixels per centimetre): e_j then switches on when the landmarks' evidence for it — the
+// residual projected on its direction — exceeds w_s/2 noise standard deviations, the same
+// bar for a smile (mouth corners move ~0.1 of the eye distance) as for jawOpen (several
+// times more). A bar of w_s·σ² for every shape (w_s = 100, as before) let jawOpen on at 0.7σ
+// of evidence but a smile only at 2.9σ, a blink at 6.4σ, a brow at 9σ on a 200 px face: the
+// training fits had no smiles, blinks or raised brows (models/expressions.md). Real labels
+// are several σ off the model (mean residual ~7 px), so the bar is set low (w_s = 0.5).
+// The shapes landmarks cannot tell (face::landmarkExpressionBounds: eyeLook*, cheekPuff)
+// are held at 0.
 //
 // Method, for a fixed focal length: coordinate descent between the two blocks that cannot be
 // optimised together — the contour vertex choice (re-selected for the current pose) and all
@@ -76,10 +86,12 @@ struct FitOptions {
   double noisePixels = 0;             // when > 0, σ in pixels instead (e.g. synthetic noise)
   double identityPriorScale = 1.0;    // multiplies σ²|u|² (1 = the N(0, I) prior)
   double expressionPriorScale = 1.0;  // w_e
-  // w_s of the sparsity term σ²·w_s·Σe (an L1 prior, linear since e ≥ 0): a shape must
-  // explain more than w_s·e noise-variances of landmark error to be switched on, which keeps
-  // the fit from spreading small weights over look-alike shapes.
-  double expressionSparsity = 100.0;
+  // w_s of the sparsity term Σ λ_j·e_j, λ_j = w_s·σ·|J_j| (an L1 prior, linear since e ≥ 0):
+  // a shape is switched on when the landmarks' evidence for it exceeds w_s/2 noise standard
+  // deviations (see the header). Measured on the training photos (models/expressions.md): the
+  // 25 widest mouths fit mouthSmile 0.37 at 0.5, 0.31 at 1, 0.07 at 4; the 25 closed eyes
+  // eyeBlink 0.45 / 0.38 / 0.05; the 25 most ordinary faces keep mouthSmile at 0.03.
+  double expressionSparsity = 0.5;
   // Fixed focal length (pixels); when unset f is searched.
   std::optional<double> focal;
   // Fixed identity; when unset u is fitted.
@@ -137,5 +149,18 @@ face::LandmarkBindings slidingContourBindings(const face::LandmarkEvaluator& eva
 // compare a fit of mirrored landmarks with the mirror of a fit.
 Eigen::VectorXd mirrorExpression(const face::FaceModel& model, const Eigen::VectorXd& expression);
 face::RigidPose mirrorPose(const face::RigidPose& pose);
+
+// |J_j| of the sparsity prior in centimetres: how far each expression at full weight moves
+// the 68 landmarks of the frontal mean face (the norm of its image-plane motion, x and y).
+// Times a face's pixels per centimetre it is the prior's |J_j| in pixels.
+Eigen::VectorXd expressionLandmarkMotion(const face::FaceModel& model);
+
+// The face's pixels per centimetre, as the sparsity prior measures it: the larger side of the
+// landmark box over that of the frontal mean face's landmarks.
+double pixelsPerCentimetre(const face::FaceModel& model, const dataset::Landmarks& points);
+
+// λ = w_s·σ·|J| of the sparsity prior for one image (σ in pixels).
+Eigen::VectorXd expressionSparsityWeights(const face::FaceModel& model, const dataset::Landmarks& points, double sigma,
+                                          double sparsity);
 
 }  // namespace dde::fitting

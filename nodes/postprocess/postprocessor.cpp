@@ -2,6 +2,8 @@
 
 #include <LBFGSB.h>
 
+#include "nodes/face_model/landmark_expressions.h"
+
 #include <cmath>
 #include <limits>
 
@@ -48,13 +50,12 @@ class Energy {
   Energy(const face::LandmarkEvaluator& evaluator, const face::Camera& camera,
          const face::LandmarkBindings& bindings, const Eigen::Matrix2Xd& landmarks,
          const Eigen::Quaterniond& chartRotation, const Eigen::VectorXd& regressed,
-         const Eigen::VectorXd& scaleSquared, double regularizationWeight,
-         const Eigen::VectorXd* temporalBase, double temporalWeight)
+         const Eigen::VectorXd& regularization, const Eigen::VectorXd* temporalBase,
+         const Eigen::VectorXd& temporal)
       : evaluator_(evaluator), camera_(camera), bindings_(bindings),
         target_(Eigen::Map<const Eigen::VectorXd>(landmarks.data(), 2 * face::kLandmarkCount)),
-        chartRotation_(chartRotation), regressed_(regressed), scaleSquared_(scaleSquared),
-        regularizationWeight_(regularizationWeight), temporalBase_(temporalBase),
-        temporalWeight_(temporalWeight) {}
+        chartRotation_(chartRotation), regressed_(regressed), regularization_(regularization),
+        temporalBase_(temporalBase), temporal_(temporal) {}
 
   double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) {
     const face::RigidPose pose = poseOf(x);
@@ -72,12 +73,12 @@ class Energy {
     gradient.tail<3>() = 2 * j.translation.transpose() * residual;
 
     const Eigen::VectorXd toRegressed = x - regressed_;
-    energy += regularizationWeight_ * toRegressed.cwiseProduct(scaleSquared_).dot(toRegressed);
-    gradient += 2 * regularizationWeight_ * scaleSquared_.cwiseProduct(toRegressed);
+    energy += toRegressed.cwiseProduct(regularization_).dot(toRegressed);
+    gradient += 2 * regularization_.cwiseProduct(toRegressed);
     if (temporalBase_) {
       const Eigen::VectorXd secondDifference = x + *temporalBase_;
-      energy += temporalWeight_ * secondDifference.cwiseProduct(scaleSquared_).dot(secondDifference);
-      gradient += 2 * temporalWeight_ * scaleSquared_.cwiseProduct(secondDifference);
+      energy += secondDifference.cwiseProduct(temporal_).dot(secondDifference);
+      gradient += 2 * temporal_.cwiseProduct(secondDifference);
     }
     if (energy < bestEnergy_) {
       bestEnergy_ = energy;
@@ -99,10 +100,9 @@ class Energy {
   Eigen::VectorXd target_;
   Eigen::Quaterniond chartRotation_;
   const Eigen::VectorXd& regressed_;
-  const Eigen::VectorXd& scaleSquared_;
-  double regularizationWeight_;
+  const Eigen::VectorXd& regularization_;  // per unknown: w_reg × its landmark effect
   const Eigen::VectorXd* temporalBase_;
-  double temporalWeight_;
+  const Eigen::VectorXd& temporal_;        // per unknown: w_tm × its landmark effect
   Eigen::VectorXd best_;
   double bestEnergy_ = std::numeric_limits<double>::infinity();
 };
@@ -131,20 +131,24 @@ PostProcessResult PostProcessor::process(const tracking::ShapeVector& regressed,
   scaleSquared.segment<3>(kE) = j.rotation.colwise().squaredNorm().transpose();
   scaleSquared.tail<3>() = j.translation.colwise().squaredNorm().transpose();
 
+  Eigen::VectorXd regularization = options_.regularizationWeight * scaleSquared;
+  regularization.head(kE) = options_.expressionRegularizationWeight * scaleSquared.head(kE);
+  Eigen::VectorXd temporal = options_.temporalWeight * scaleSquared;
+  temporal.head(kE) = options_.expressionTemporalWeight * scaleSquared.head(kE);
+
   // E_tm = ‖x_{t−2} − 2x_{t−1} + x‖²: keep the constant part.
   std::optional<Eigen::VectorXd> temporalBase;
-  if (previous && beforePrevious && options_.temporalWeight > 0)
+  if (previous && beforePrevious && temporal.maxCoeff() > 0)
     temporalBase = toUnknowns(*beforePrevious, chart) - 2 * toUnknowns(*previous, chart);
 
-  Energy energy(evaluator_, camera, bindings, landmarks, chart, target, scaleSquared,
-                options_.regularizationWeight, temporalBase ? &*temporalBase : nullptr,
-                options_.temporalWeight);
+  Energy energy(evaluator_, camera, bindings, landmarks, chart, target, regularization,
+                temporalBase ? &*temporalBase : nullptr, temporal);
   Eigen::VectorXd lower = Eigen::VectorXd::Constant(kUnknowns, -std::numeric_limits<double>::infinity());
   Eigen::VectorXd upper = Eigen::VectorXd::Constant(kUnknowns, std::numeric_limits<double>::infinity());
   lower.head(kE).setZero();
-  upper.head(kE).setOnes();
+  upper.head(kE) = face::landmarkExpressionBounds(evaluator_.model());
   Eigen::VectorXd x = target;
-  x.head(kE) = x.head(kE).cwiseMax(0.0).cwiseMin(1.0);
+  x.head(kE) = x.head(kE).cwiseMax(0.0).cwiseMin(upper.head(kE));
 
   LBFGSpp::LBFGSBParam<double> parameters;
   parameters.max_iterations = options_.maxIterations;

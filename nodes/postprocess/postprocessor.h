@@ -23,8 +23,10 @@
 namespace dde::postprocess {
 
 struct PostProcessOptions {
-  double regularizationWeight = 5.0;  // w_reg, paper §4.3
-  double temporalWeight = 1.0;        // w_tm, paper §4.3
+  double regularizationWeight = 5.0;  // w_reg of the pose (R, t), paper §4.3
+  double temporalWeight = 1.0;        // w_tm of the pose, paper §4.3
+  double expressionRegularizationWeight = 5.0;  // w_reg of the expression e
+  double expressionTemporalWeight = 1.0;        // w_tm of the expression e
   int maxIterations = 40;             // measured: converges in 10-25 on the sample clips
 };
 

@@ -166,10 +166,53 @@ TEST(SyntheticFit, RecoversEverythingUpToThirtyDegreesYaw) {
     EXPECT_LT(r.internalResidual, 0.9);
     EXPECT_LT(r.residual, 2.2);  // the contour points add the silhouette sampling's jumps
     EXPECT_LT(r.rotationError, 2.0);
-    EXPECT_LT(r.meanExpressionError, 0.01);
-    EXPECT_LT(r.maxExpressionError, 0.15);
+    // Measured 0.004-0.018 and 0.04-0.19: the low sparsity bar real photos need (fitting.h)
+    // lets a little weight spread over look-alike shapes (0.005 / 0.15 with a bar of 100·σ²).
+    EXPECT_LT(r.meanExpressionError, 0.025);
+    EXPECT_LT(r.maxExpressionError, 0.25);
     EXPECT_NEAR(r.focalRatio, 1.0, yaw == 0 ? 0.10 : 0.20);
   }
+}
+
+// The expressions that move few landmarks a little — a smile, a blink, raised brows — come
+// back as well as jawOpen at a photo's label noise (1% of the face size, the default prior's
+// σ): the sparsity prior's bar is in noise standard deviations of each shape's own landmark
+// motion. With a bar of w_s·σ² for every shape the fits of such a face had no smile and no
+// blink (models/expressions.md).
+TEST(SyntheticFit, SmilesBlinksAndBrowsComeBackAtPhotoNoise) {
+  std::mt19937 random(3);
+  double smile = 0, blink = 0, brows = 0;
+  constexpr int kTrials = 3;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    Truth truth;
+    truth.identity = someIdentity(random, 0.5);
+    truth.expression = Eigen::VectorXd::Zero(model().expressionCount());
+    const std::vector<std::pair<std::string, double>> shown = {
+        {"mouthSmile_L", 0.6}, {"mouthSmile_R", 0.6}, {"eyeBlink_L", 0.7}, {"eyeBlink_R", 0.7}, {"browInnerUp_L", 0.6},
+        {"browInnerUp_R", 0.6}};
+    for (const auto& [name, weight] : shown) truth.expression(model().expressionIndex(name)) = weight;
+    truth.pose = headPose(10.0 * (trial - 1), 5, 0, {1, -1, 40});
+    const dataset::Landmarks clean = render(truth, 1e-9, random);
+    const double faceSize = (clean.colwise().maxCoeff() - clean.colwise().minCoeff()).maxCoeff();
+    const auto points = render(truth, 0.01 * faceSize, random);
+    const auto fit = Fitter(model()).fit(Observation{points, truth.principal});
+    const auto& e = fit.shapes.front().expression;
+    auto pair = [&](const std::string& base) {
+      return 0.5 * (e(model().expressionIndex(base + "_L")) + e(model().expressionIndex(base + "_R")));
+    };
+    std::printf("yaw %+3.0f: smile %.2f (truth 0.6), blink %.2f (0.7), inner brows %.2f (0.6)\n", 10.0 * (trial - 1),
+                pair("mouthSmile"), pair("eyeBlink"), pair("browInnerUp"));
+    smile += pair("mouthSmile") / kTrials;
+    blink += pair("eyeBlink") / kTrials;
+    brows += pair("browInnerUp") / kTrials;
+    // The shapes the landmarks cannot tell stay at 0 (face::landmarkExpressionBounds).
+    EXPECT_EQ(pair("eyeLookDown") + pair("eyeLookIn") + pair("cheekPuff"), 0.0);
+  }
+  // Measured (identity fitted too, noise 1% of the face size): smile 0.40, blink 0.61, brows
+  // 0.45 on average; some of a smile goes to the identity's mouth width and to look-alikes.
+  EXPECT_GT(smile, 0.3);
+  EXPECT_GT(blink, 0.5);
+  EXPECT_GT(brows, 0.3);
 }
 
 // At ±60° half the jaw line is hidden and the contour landmarks follow the silhouette: the
@@ -231,10 +274,11 @@ TEST(SyntheticFit, SharedIdentityOverSeveralImagesRecoversIdentity) {
   const double meanFaceError = identityDistance(Eigen::VectorXd::Zero(identity.size()), identity);
   std::printf("identity error (mean landmark distance, cm): three images %.3f, one image %.3f, mean face %.3f\n",
               groupError, singleError, meanFaceError);
-  // Measured: the three-image fit is as good as the frontal one alone (0.103 vs 0.100 cm) — the
-  // landmarks of one frontal view at 0.5 px noise already fix the 30 modes they can see.
+  // Measured: three images 0.091 cm, the frontal one alone 0.055 cm (with the σ²·w_s sparsity
+  // prior of before: 0.103 / 0.100) — the landmarks of one frontal view at 0.5 px noise already
+  // fix the 30 modes they can see; the turned views add the contour's ambiguity.
   EXPECT_LT(groupError, 0.5 * meanFaceError);
-  EXPECT_LT(groupError, 1.2 * singleError);
+  EXPECT_LT(groupError, 2.0 * singleError);
   for (int i = 0; i < 3; ++i) {
     EXPECT_LT(internalResidual(group.shapes[i]), 0.9);
     EXPECT_LT(group.shapes[i].meanResidual, 1.2);

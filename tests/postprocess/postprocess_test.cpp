@@ -4,6 +4,7 @@
 #include <random>
 
 #include "nodes/postprocess/postprocessor.h"
+#include "nodes/face_model/landmark_expressions.h"
 #include "tests/face_model/test_model.h"
 
 namespace dde::postprocess {
@@ -65,19 +66,22 @@ TEST(PostProcessor, ExpressionsAreBoundedAndTheFitBeatsClampingTheRegression) {
   EXPECT_LE(result.shape.expression.maxCoeff(), 1.0);
   // The paper's weights trust the regression five times more than the fit, so check the fit
   // on its own: without E_reg the landmarks are reached far better than by clamping.
-  const PostProcessResult fitOnly = PostProcessor(evaluator, {.regularizationWeight = 0, .temporalWeight = 0})
+  const PostProcessResult fitOnly = PostProcessor(evaluator, {.regularizationWeight = 0,
+                                                                      .temporalWeight = 0,
+                                                                      .expressionRegularizationWeight = 0,
+                                                                      .expressionTemporalWeight = 0})
                                         .process(regressed, scene.landmarks, scene.camera, scene.bindings);
   EXPECT_GE(fitOnly.shape.expression.minCoeff(), 0.0);
   EXPECT_LE(fitOnly.shape.expression.maxCoeff(), 1.0);
 
   tracking::ShapeVector clamped = regressed;
-  clamped.expression = regressed.expression.cwiseMax(0.0).cwiseMin(1.0);
+  clamped.expression = regressed.expression.cwiseMax(0.0).cwiseMin(face::landmarkExpressionBounds(testModel()));
   const Eigen::Matrix2Xd clampedProjection =
       evaluator.evaluate(clamped.expression, clamped.pose, scene.camera, &scene.bindings).image;
   clamped.displacements = scene.landmarks - clampedProjection;
   EXPECT_LT(rmsDisplacement(fitOnly.shape), 0.3 * rmsDisplacement(clamped));
   // A strong E_reg keeps the (bounded) regression.
-  const PostProcessResult trusting = PostProcessor(evaluator, {.regularizationWeight = 1e4})
+  const PostProcessResult trusting = PostProcessor(evaluator, {.regularizationWeight = 1e4, .expressionRegularizationWeight = 1e4})
                                          .process(regressed, scene.landmarks, scene.camera, scene.bindings);
   EXPECT_LT((trusting.shape.expression - clamped.expression).cwiseAbs().maxCoeff(), 0.02);
   // D closes the gap exactly: S = projection + D.
