@@ -31,4 +31,4 @@ pairs:                    # guess-truth pairs per fitted face: the paper's five 
 refinement:
   displacement_stages: 0  # measured no gain (6.04% vs 6.03% for 3 more ordinary stages)
 runtime:
-  guesses: 5              # K of paper §4.2: 4.94% as with 10, half the time (10: steadier on video, models/dde.md)
+  guesses: 10             # K of paper §4.2: with the expression fits of 18 Dec, 10 keeps the landmarks as close to dlib's as before (models/expressions.md)

@@ -6,6 +6,7 @@
 //        landmark measure, the fitted e of the shapes that should explain it, and how much of
 //        the landmarks' motion the displacements D carry instead of e, per sparsity prior w_s
 //   build/expression_study clip VIDEO OUT.csv [--model FILE] [--reg W] [--tm W] [--reg-e W] [--tm-e W]
+//        [--sparsity W] [--noise F]
 //        the tracker's DDE loop (mean
 //        identity, no adaptation) on a clip: per frame the landmark measures, the regressed e
 //        (before post-processing), the post-processed e and the displacements at the mouth
@@ -26,6 +27,7 @@
 #include "nodes/dataset/dataset.h"
 #include "nodes/detection/face_detector.h"
 #include "nodes/face_model/face_model.h"
+#include "nodes/face_model/landmark_expressions.h"
 #include "nodes/fitting/fitting.h"
 #include "nodes/postprocess/postprocessor.h"
 #include "nodes/regression/dde_regressor.h"
@@ -82,10 +84,8 @@ int run_photos(const std::vector<double>& sparsities) {
     std::vector<double> sizes;
     for (const auto& face : train) sizes.push_back((face.points.colwise().maxCoeff() - face.points.colwise().minCoeff()).maxCoeff());
     const double size = median(sizes), sigma = 0.01 * size;
-    dataset::Landmarks box = dataset::Landmarks::Zero();
-    box(1, 0) = box(1, 1) = size;
-    const double scale = fitting::pixelsPerCentimetre(model, box);
-    const Eigen::VectorXd motion = fitting::expressionLandmarkMotion(model) * scale;
+    const Eigen::VectorXd motion = face::expressionSparsityWeights(model, size, 1.0, 1.0);  // |J| in pixels
+    const double scale = motion[0] / face::expressionLandmarkMotion(model)[0];
     std::printf("median face %.0f px (σ = %.1f px, %.1f px/cm); evidence a shape needs to switch on, in σ:\n", size, sigma, scale);
     for (const char* name : {"jawOpen", "mouthSmile_L", "eyeBlink_L", "browInnerUp_L", "browDown_L", "mouthPucker"}) {
       const double j = motion[model.expressionIndex(name)];
@@ -233,12 +233,14 @@ int main(int argc, char** argv) {
         else if (key == "--tm") options.temporalWeight = std::stod(args[i + 1]);
         else if (key == "--reg-e") options.expressionRegularizationWeight = std::stod(args[i + 1]);
         else if (key == "--tm-e") options.expressionTemporalWeight = std::stod(args[i + 1]);
+        else if (key == "--sparsity") options.expressionSparsity = std::stod(args[i + 1]);
+        else if (key == "--noise") options.noiseFraction = std::stod(args[i + 1]);
         else throw std::runtime_error("unknown option " + key);
       }
       return run_clip(args[1], args[2], model, options);
     }
     std::cerr << "usage: expression_study photos [--sparsity W ...] | clip VIDEO OUT.csv [--model FILE] [--reg W] "
-                 "[--tm W] [--reg-e W] [--tm-e W]\n";
+                 "[--tm W] [--reg-e W] [--tm-e W] [--sparsity W] [--noise F]\n";
     return 2;
   } catch (const std::exception& error) {
     std::cerr << "expression_study: " << error.what() << "\n";

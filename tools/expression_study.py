@@ -51,7 +51,8 @@ def main():
         for k in keys:
             v = col(k)
             c = np.corrcoef(v, curve)[0, 1] if v.std() > 1e-9 else float('nan')
-            print('  %-18s %.3f vs %.3f  (corr with MediaPipe %.2f)' % (k, v[on].mean(), v[off].mean(), c))
+            spread = (np.percentile(v, 95) - np.percentile(v, 5)) / max(1e-9, np.percentile(curve, 95) - np.percentile(curve, 5))
+            print('  %-18s %.3f vs %.3f  (corr with MediaPipe %.2f, p5..p95 spread %.2fx its)' % (k, v[on].mean(), v[off].mean(), c, spread))
 
 
 if __name__ == '__main__':

@@ -57,7 +57,7 @@ void DemAdapter::addKeyframe(const fitting::Observation& image, const fitting::S
                                 " expression weights, the face model " + std::to_string(model_.expressionCount()));
   const double sigma = options_.noisePixels > 0 ? options_.noisePixels : options_.noiseFraction * faceSize(image.points);
   keyframes_.push_back({image, tracked, tracked, flatten(image.points), sigma * sigma,
-                        fitting::expressionSparsityWeights(model_, image.points, sigma, options_.expressionSparsity)});
+                        face::expressionSparsityWeights(model_, faceSize(image.points), sigma, options_.expressionSparsity)});
   adapt();
 }
 

@@ -103,7 +103,7 @@ class DemAdapter {
     fitting::ShapeFit solved;  // (e, R, t) of the joint solve, its next start
     Eigen::VectorXd target;   // the landmarks as the Jacobians' 136-vector
     double sigma2 = 0;        // σ² of its landmarks
-    Eigen::VectorXd sparsity; // λ of its sparsity prior (fitting::expressionSparsityWeights)
+    Eigen::VectorXd sparsity; // λ of its sparsity prior (face::expressionSparsityWeights)
   };
   void adapt();
   void rebindContours();

@@ -1,9 +1,13 @@
-// Which expressions a fit to the 68 landmarks may use. ICT's eyeLook* shapes turn the eyeball
+// How a fit to the 68 landmarks treats the expressions: which it may use, and the sparsity
+// prior that holds the others at 0 (fitting.h explains the prior).
+//
+// Which: ICT's eyeLook* shapes turn the eyeball
 // and move the eyelids a little with it; the landmarks see only the lids, so a landmark fit
 // uses eyeLookDown to close an eye and eyeLookIn to narrow a face (measured on the training
-// photos: models/expressions.md) where the face blinks or smiles. Gaze comes from the pupils
-// (nodes/eyes), so every landmark fit — the training fits, post-processing, adaptation —
-// holds the eyeLook* weights at 0.
+// photos: models/expressions.md) where the face blinks or smiles; cheekPuff moves only the
+// contour, which annotators place loosely and which slides with the pose, and stood in for
+// face width on ordinary faces. Gaze comes from the pupils (nodes/eyes), so every landmark fit
+// — the training fits, post-processing, adaptation — holds these weights at 0.
 #pragma once
 
 #include <Eigen/Core>
@@ -15,5 +19,14 @@ namespace dde::face {
 // Per expression of the model, the upper bound of its weight in a landmark fit: 1, or 0 for
 // the shapes the landmarks cannot tell (eyeLook*).
 Eigen::VectorXd landmarkExpressionBounds(const FaceModel& model);
+
+// How far each expression at full weight moves the 68 landmarks of the frontal mean face (the
+// norm of their image-plane motion, x and y), centimetres.
+Eigen::VectorXd expressionLandmarkMotion(const FaceModel& model);
+
+// The sparsity prior λ_j = w_s·σ·|J_j| of a face whose landmark box's larger side is
+// `faceSize` pixels, with landmark noise σ pixels: |J_j| is expressionLandmarkMotion times the
+// face's pixels per centimetre (faceSize over the frontal mean face's landmark box).
+Eigen::VectorXd expressionSparsityWeights(const FaceModel& model, double faceSize, double sigma, double sparsity);
 
 }  // namespace dde::face

@@ -100,7 +100,7 @@ class FitRun {
       const double sigma =
           options_.noisePixels > 0 ? options_.noisePixels : options_.noiseFraction * faceSize(image.points);
       sigma2_.push_back(sigma * sigma);
-      sparsity_.push_back(expressionSparsityWeights(model_, image.points, sigma, options_.expressionSparsity));
+      sparsity_.push_back(face::expressionSparsityWeights(model_, faceSize(image.points), sigma, options_.expressionSparsity));
       meanSigma2 += sigma * sigma;
       targets_.push_back(flatten(image.points));
     }
@@ -550,26 +550,6 @@ Eigen::VectorXd mirrorExpression(const face::FaceModel& model, const Eigen::Vect
     if (partner >= 0) mirrored(partner) = expression(j);
   }
   return mirrored;
-}
-
-Eigen::VectorXd expressionLandmarkMotion(const face::FaceModel& model) {
-  Eigen::VectorXd motion = Eigen::VectorXd::Zero(model.expressionCount());
-  for (int vertex : model.landmarkVertices())
-    for (int axis = 0; axis < 2; ++axis)
-      motion += model.expressionBasis().row(3 * vertex + axis).transpose().cast<double>().cwiseAbs2();
-  return motion.cwiseSqrt();
-}
-
-double pixelsPerCentimetre(const face::FaceModel& model, const dataset::Landmarks& points) {
-  Eigen::Matrix2Xd frontal(2, kPoints);
-  for (int k = 0; k < kPoints; ++k) frontal.col(k) = model.neutral().col(model.landmarkVertices()[k]).head<2>().cast<double>();
-  const Eigen::Vector2d extent = frontal.rowwise().maxCoeff() - frontal.rowwise().minCoeff();
-  return faceSize(points) / extent.maxCoeff();
-}
-
-Eigen::VectorXd expressionSparsityWeights(const face::FaceModel& model, const dataset::Landmarks& points, double sigma,
-                                          double sparsity) {
-  return sparsity * sigma * pixelsPerCentimetre(model, points) * expressionLandmarkMotion(model);
 }
 
 face::RigidPose mirrorPose(const face::RigidPose& pose) {

@@ -11,7 +11,7 @@
 // small weights over look-alike shapes; the small w_e·|e|² keeps expressions no landmark sees
 // (eyeLook*) at 0. λ_j is scaled by |J_j|, how far expression j at full weight moves the 68
 // landmarks in this image (pixels; the frontal mean face's landmark motion times the face's
-// pixels per centimetre): e_j then switches on when the landmarks' evidence for it — the
+// pixels per centimetre; face::expressionSparsityWeights): e_j then switches on when the landmarks' evidence for it — the
 // residual projected on its direction — exceeds w_s/2 noise standard deviations, the same
 // bar for a smile (mouth corners move ~0.1 of the eye distance) as for jawOpen (several
 // times more). A bar of w_s·σ² for every shape (w_s = 100, as before) let jawOpen on at 0.7σ
@@ -149,18 +149,5 @@ face::LandmarkBindings slidingContourBindings(const face::LandmarkEvaluator& eva
 // compare a fit of mirrored landmarks with the mirror of a fit.
 Eigen::VectorXd mirrorExpression(const face::FaceModel& model, const Eigen::VectorXd& expression);
 face::RigidPose mirrorPose(const face::RigidPose& pose);
-
-// |J_j| of the sparsity prior in centimetres: how far each expression at full weight moves
-// the 68 landmarks of the frontal mean face (the norm of its image-plane motion, x and y).
-// Times a face's pixels per centimetre it is the prior's |J_j| in pixels.
-Eigen::VectorXd expressionLandmarkMotion(const face::FaceModel& model);
-
-// The face's pixels per centimetre, as the sparsity prior measures it: the larger side of the
-// landmark box over that of the frontal mean face's landmarks.
-double pixelsPerCentimetre(const face::FaceModel& model, const dataset::Landmarks& points);
-
-// λ = w_s·σ·|J| of the sparsity prior for one image (σ in pixels).
-Eigen::VectorXd expressionSparsityWeights(const face::FaceModel& model, const dataset::Landmarks& points, double sigma,
-                                          double sparsity);
 
 }  // namespace dde::fitting

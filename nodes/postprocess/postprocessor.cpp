@@ -51,11 +51,11 @@ class Energy {
          const face::LandmarkBindings& bindings, const Eigen::Matrix2Xd& landmarks,
          const Eigen::Quaterniond& chartRotation, const Eigen::VectorXd& regressed,
          const Eigen::VectorXd& regularization, const Eigen::VectorXd* temporalBase,
-         const Eigen::VectorXd& temporal)
+         const Eigen::VectorXd& temporal, double ridge, const Eigen::VectorXd& sparsity)
       : evaluator_(evaluator), camera_(camera), bindings_(bindings),
         target_(Eigen::Map<const Eigen::VectorXd>(landmarks.data(), 2 * face::kLandmarkCount)),
         chartRotation_(chartRotation), regressed_(regressed), regularization_(regularization),
-        temporalBase_(temporalBase), temporal_(temporal) {}
+        temporalBase_(temporalBase), temporal_(temporal), ridge_(ridge), sparsity_(sparsity) {}
 
   double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) {
     const face::RigidPose pose = poseOf(x);
@@ -65,9 +65,9 @@ class Energy {
         Eigen::Map<const Eigen::VectorXd>(projected.image.data(), 2 * face::kLandmarkCount) - target_;
     const face::LandmarkJacobians j = evaluator_.jacobians(e, pose, camera_, bindings_, false);
 
-    double energy = residual.squaredNorm();
+    double energy = residual.squaredNorm() + ridge_ * e.squaredNorm() + sparsity_.dot(e);
     gradient.resize(kUnknowns);
-    gradient.head(kE) = 2 * j.expression.transpose() * residual;
+    gradient.head(kE) = 2 * j.expression.transpose() * residual + 2 * ridge_ * e + sparsity_;
     gradient.segment<3>(kE) =
         2 * leftJacobian(x.segment<3>(kE)).transpose() * (j.rotation.transpose() * residual);
     gradient.tail<3>() = 2 * j.translation.transpose() * residual;
@@ -103,6 +103,8 @@ class Energy {
   const Eigen::VectorXd& regularization_;  // per unknown: w_reg × its landmark effect
   const Eigen::VectorXd* temporalBase_;
   const Eigen::VectorXd& temporal_;        // per unknown: w_tm × its landmark effect
+  double ridge_;                           // σ² of the fits' |e|² prior
+  const Eigen::VectorXd& sparsity_;        // λ of the fits' sparsity prior
   Eigen::VectorXd best_;
   double bestEnergy_ = std::numeric_limits<double>::infinity();
 };
@@ -141,8 +143,14 @@ PostProcessResult PostProcessor::process(const tracking::ShapeVector& regressed,
   if (previous && beforePrevious && temporal.maxCoeff() > 0)
     temporalBase = toUnknowns(*beforePrevious, chart) - 2 * toUnknowns(*previous, chart);
 
+  // The training fits' expression priors for a face of this size (fitting.h).
+  const Eigen::Vector2d extent = landmarks.rowwise().maxCoeff() - landmarks.rowwise().minCoeff();
+  const double faceSize = std::max(1.0, extent.maxCoeff()), sigma = options_.noiseFraction * faceSize;
+  const Eigen::VectorXd sparsity =
+      face::expressionSparsityWeights(evaluator_.model(), faceSize, sigma, options_.expressionSparsity);
+
   Energy energy(evaluator_, camera, bindings, landmarks, chart, target, regularization,
-                temporalBase ? &*temporalBase : nullptr, temporal);
+                temporalBase ? &*temporalBase : nullptr, temporal, sigma * sigma, sparsity);
   Eigen::VectorXd lower = Eigen::VectorXd::Constant(kUnknowns, -std::numeric_limits<double>::infinity());
   Eigen::VectorXd upper = Eigen::VectorXd::Constant(kUnknowns, std::numeric_limits<double>::infinity());
   lower.head(kE).setZero();

@@ -1,12 +1,22 @@
 // Post-processing of the regressed shape vector (paper §4.3): minimise
 //
 //   E_tot = E_fit + w_reg·E_reg + w_tm·E_tm      (paper: w_reg = 5, w_tm = 1)
-//   E_fit = Σ_k ‖Π(R·B e + t)_(v_k) − s_k‖²      the regressed 2D landmarks S = {s_k}
+//   E_fit = Σ_k ‖Π(R·B e + t)_(v_k) − s_k‖² + σ²|e|² + λ·e
+//                                                 the regressed 2D landmarks S = {s_k}, with the
+//                                                 training fits' expression priors (fitting.h)
 //   E_reg = ‖P − P̄‖²                              P̄: the regressed shape vector
 //   E_tm  = ‖P^(t−2) − 2P^(t−1) + P‖²             the two previous outputs
 //
-// over P = (e, R, t) with e in [0,1], by L-BFGS-B (LBFGSpp); D then follows as S minus the
+// over P = (e, R, t) with e in [0,1] (the shapes landmarks cannot tell held at 0:
+// face::landmarkExpressionBounds), by L-BFGS-B (LBFGSpp); D then follows as S minus the
 // projection. The contour vertex choice is held at the regressed shape's.
+//
+// E_fit carries the priors of the fits the regressor was trained on, so that the e it gives
+// the regressed landmarks means what e meant in training: the same landmark evidence switches
+// a shape on. The paper's w_reg = 5 on e would hold e at the regressed P̄, whose expressions are
+// shrunk towards the training mean (a fern's bins average many pairs): on the sample clips the
+// regressed mouthSmile follows MediaPipe's (correlation 0.95) at a fifth of the landmarks'
+// amplitude (models/expressions.md), so e has its own, smaller w_reg.
 //
 // Units: E_fit is in pixels². The parts of P are not (e is unitless, R radians, t cm), so
 // E_reg and E_tm weigh each coordinate by its effect on the landmarks: the squared norm of its
@@ -25,8 +35,12 @@ namespace dde::postprocess {
 struct PostProcessOptions {
   double regularizationWeight = 5.0;  // w_reg of the pose (R, t), paper §4.3
   double temporalWeight = 1.0;        // w_tm of the pose, paper §4.3
-  double expressionRegularizationWeight = 5.0;  // w_reg of the expression e
+  double expressionRegularizationWeight = 50.0;  // w_reg of the expression e (measured: models/expressions.md)
   double expressionTemporalWeight = 1.0;        // w_tm of the expression e
+  // The training fits' expression priors (fitting::FitOptions): landmark noise σ as a fraction
+  // of the face size (the landmark box's larger side) and the sparsity w_s.
+  double noiseFraction = 0.01;
+  double expressionSparsity = 0.5;
   int maxIterations = 40;             // measured: converges in 10-25 on the sample clips
 };
 

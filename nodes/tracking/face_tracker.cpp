@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include "nodes/detection/face_detector.h"
+#include "nodes/eyes/gaze.h"
 
 namespace dde::tracking {
 
@@ -193,6 +194,13 @@ FaceTracker::Step FaceTracker::step(Track& track, const cv::Mat& gray, std::int6
   face.focal = focal_;
   face.blendshapes = arkit_.toArkit(shape.expression);
   face.keyframe = keyframe;
+  // Gaze from the pupils (nodes/eyes): the eyeball placed by this frame's model points and
+  // landmarks; the eyeLook* weights come from it (landmark fits hold them at 0).
+  const Eigen::Matrix3Xd modelPoints = track.evaluator->modelPoints(shape.expression, bindings);
+  const face::Camera cam = camera();
+  face.leftEye = eyes::locateGaze(gray, points, true, shape.pose, cam, modelPoints);
+  face.rightEye = eyes::locateGaze(gray, points, false, shape.pose, cam, modelPoints);
+  eyes::eyeLookWeights(face.leftEye, face.rightEye, face.blendshapes);
   return result;
 }
 

@@ -8,6 +8,8 @@
 //   post-processing (§4.3).
 // - Cpr2d: the 2D landmark regressor from the previous frame's landmark box, then a fit of
 //   (e, R, t) to its landmarks under (u, f) (fitting::Fitter::fitShape, warm-started).
+// Either way each eye's gaze comes from its pupil (nodes/eyes/gaze.h), and with it the ARKit
+// eyeLook* weights, which landmark fits hold at 0.
 // Measured on the sample clips (README, models/dde.md): with the DDE source the landmarks are
 // ~3% of the inter-ocular distance from dlib's per-frame landmarks and as steady as them, with
 // the 2D path 6-8% and twice as jittery, so the shipped graphs use Dde.

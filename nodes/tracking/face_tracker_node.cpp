@@ -35,6 +35,9 @@ class FaceTrackerNode : public Node {
         .param<double>("focal", 0.0, "focal length in pixels until adaptation estimates it; 0: the image width")
         .param<double>("lost_displacement", 0.15,
                        "a face whose mean displacement exceeds this x the eye-corner distance is lost")
+        .param<double>("expression_regularization", postprocess::PostProcessOptions{}.expressionRegularizationWeight,
+                       "DDE post-processing: w_reg of the expression, how far e is held at the regressed e against "
+                       "the landmarks (the pose keeps the paper's 5; models/expressions.md)")
         .param<bool>("parallel_guesses", false,
                      "regress a face's K guesses on several cores (worth it when cores are idle: on 2 cores, with "
                      "detection and adaptation beside it, it measured a worse p99)");
@@ -64,6 +67,9 @@ class FaceTrackerNode : public Node {
     options.initialFocal = params.get<double>("focal");
     options.lostDisplacement = params.get<double>("lost_displacement");
     options.parallelGuesses = params.get<bool>("parallel_guesses");
+    options.postprocess.expressionRegularizationWeight = params.get<double>("expression_regularization");
+    if (!(options.postprocess.expressionRegularizationWeight >= 0))
+      throw std::runtime_error("expression_regularization must be 0 or more");
     tracker_ = std::make_unique<FaceTracker>(*faceModel_, regressor_.get(), *landmarks_, options);
   }
 

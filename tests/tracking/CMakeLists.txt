@@ -5,7 +5,7 @@ dde_test(graphs_test SOURCES graphs_test.cpp
   LINK dde_framework TIMEOUT 60)
 dde_test(tracking_test SOURCES video_graph_test.cpp
   MODULES dde_core dde_capture dde_tracking dde_adaptation dde_recording dde_output dde_visualization
-  LINK dde_framework yaml-cpp ${OpenCV_LIBS} LABELS no_sanitizer TIMEOUT 900)
+  LINK dde_framework dde_reference_compare yaml-cpp ${OpenCV_LIBS} LABELS no_sanitizer TIMEOUT 900)
 dde_test(multi_user_test SOURCES multi_user_test.cpp
   MODULES dde_core dde_capture dde_tracking dde_adaptation dde_recording dde_visualization
   LINK dde_framework yaml-cpp ${OpenCV_LIBS} LABELS tsan TIMEOUT 600)
