@@ -34,7 +34,11 @@
 //   head turn raises it as far (to 0.08-0.11) but over 10-20 frames, so the frames before the
 //   jump are already above the median, which the "settled" test tells apart. On the recorded
 //   |D| of two runs the test fired at the cut only for spike 1.6-1.8, settled 1.1-1.25, hold
-//   1.2-1.3 and 4-6 frames. Only with the DDE source: the 2D source's |D| is a fit residual
+//   1.2-1.3 and 4-6 frames. The expression model of 18 Dec jumps as far (2.0-2.1× the median)
+//   but falls back faster (1.4× after 3 frames) from frames whose |D| is noisier; on three
+//   recorded runs it fired at the cut, and only there, for spike 1.6-1.8, settled 1.25-1.35,
+//   hold 1.25-1.3 and 3-4 frames (hold 1.2: 5 frames); the defaults sit in the middle.
+//   Only with the DDE source: the 2D source's |D| is a fit residual
 //   that grows with the pose. A track that starts after one was lost takes over the lost
 //   track's user, identity and |D| history (most often the same person turned away a moment).
 #pragma once
@@ -72,10 +76,10 @@ struct FaceTrackerOptions {
   double lostDisplacement = 0.15;    // × inter-ocular distance (measured: 0.02-0.08 on the clips)
   double confirmOverlap = 0.5;       // IoU of landmark and detection box that confirms a track
   double newUserSpike = 1.8;         // a new user: mean |D| above this × its recent median
-  double newUserSettled = 1.2;       // ... right after settledFrames frames below this × it
+  double newUserSettled = 1.3;       // ... right after settledFrames frames below this × it
   int settledFrames = 3;             //     (a jump, not a turn),
-  double newUserHold = 1.3;          // ... then above this × that median
-  int newUserFrames = 5;             // ... for this many frames in all
+  double newUserHold = 1.25;         // ... then above this × that median
+  int newUserFrames = 4;             // ... for this many frames in all
   int spikeHistory = 60;             // frames of |D| history the median is taken over
   bool parallelGuesses = false;      // regress the K guesses in parallel (pays when cores are idle)
   postprocess::PostProcessOptions postprocess;

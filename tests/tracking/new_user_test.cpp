@@ -69,7 +69,7 @@ TEST(NewUser, TheSecondPersonGetsANewUserOnTheSameTrack) {
   for (int change : changes) std::printf(" %d", change);
   std::printf("\n");
   EXPECT_GE(tracked, frames * 98 / 100);
-  // Measured: the change fires 4 frames after the cut (5 frames of the spike, the first of
+  // Measured: the change fires 3 frames after the cut (4 frames of the spike, the first of
   // them the cut's), and nowhere else.
   ASSERT_EQ(changes.size(), 1u) << "expected one change of user, at the cut";
   EXPECT_GE(changes.front(), cut);
