@@ -1,13 +1,13 @@
 // How a fit to the 68 landmarks treats the expressions: which it may use, and the sparsity
 // prior that holds the others at 0 (fitting.h explains the prior).
 //
-// Which: ICT's eyeLook* shapes turn the eyeball
-// and move the eyelids a little with it; the landmarks see only the lids, so a landmark fit
-// uses eyeLookDown to close an eye and eyeLookIn to narrow a face (measured on the training
-// photos: models/expressions.md) where the face blinks or smiles; cheekPuff moves only the
-// contour, which annotators place loosely and which slides with the pose, and stood in for
-// face width on ordinary faces. Gaze comes from the pupils (nodes/eyes), so every landmark fit
-// — the training fits, post-processing, adaptation — holds these weights at 0.
+// Which: ICT's eyeLook* shapes turn the eyeball and move the eyelids a little with it; the
+// landmarks see only the lids, so a landmark fit used eyeLookDown to close an eye and
+// eyeLookIn to narrow a face (measured on the training photos: models/expressions.md) where
+// the face blinked or smiled. cheekPuff moves only the contour, which annotators place loosely
+// and which slides with the pose; it stood in for face width on ordinary faces. Gaze comes from
+// the pupils (nodes/eyes), so every landmark fit — the training fits, post-processing,
+// adaptation — holds these weights at 0.
 #pragma once
 
 #include <Eigen/Core>
@@ -17,7 +17,7 @@
 namespace dde::face {
 
 // Per expression of the model, the upper bound of its weight in a landmark fit: 1, or 0 for
-// the shapes the landmarks cannot tell (eyeLook*).
+// the shapes the landmarks cannot tell (eyeLook*, cheekPuff).
 Eigen::VectorXd landmarkExpressionBounds(const FaceModel& model);
 
 // How far each expression at full weight moves the 68 landmarks of the frontal mean face (the

@@ -8,12 +8,12 @@
 // σ is the assumed landmark noise (FitOptions::noiseFraction of the face size, or
 // noisePixels), which makes σ²|u|² the Gaussian prior u ~ N(0, I) of ICT's pre-scaled
 // identity modes (a MAP estimate). The sparsity term Σ λ_j·e_j keeps the fit from spreading
-// small weights over look-alike shapes; the small w_e·|e|² keeps expressions no landmark sees
-// (eyeLook*) at 0. λ_j is scaled by |J_j|, how far expression j at full weight moves the 68
-// landmarks in this image (pixels; the frontal mean face's landmark motion times the face's
-// pixels per centimetre; face::expressionSparsityWeights): e_j then switches on when the landmarks' evidence for it — the
-// residual projected on its direction — exceeds w_s/2 noise standard deviations, the same
-// bar for a smile (mouth corners move ~0.1 of the eye distance) as for jawOpen (several
+// small weights over look-alike shapes; the small w_e·|e|² damps the rest. λ_j is scaled by
+// |J_j|, how far expression j at full weight moves the 68 landmarks in this image (pixels:
+// the frontal mean face's landmark motion times the face's pixels per centimetre,
+// face::expressionSparsityWeights): e_j then switches on when the landmarks' evidence for it
+// — the residual projected on its direction — exceeds w_s/2 noise standard deviations, the
+// same bar for a smile (mouth corners move ~0.1 of the eye distance) as for jawOpen (several
 // times more). A bar of w_s·σ² for every shape (w_s = 100, as before) let jawOpen on at 0.7σ
 // of evidence but a smile only at 2.9σ, a blink at 6.4σ, a brow at 9σ on a 200 px face: the
 // training fits had no smiles, blinks or raised brows (models/expressions.md). Real labels

@@ -13,10 +13,11 @@
 //
 // E_fit carries the priors of the fits the regressor was trained on, so that the e it gives
 // the regressed landmarks means what e meant in training: the same landmark evidence switches
-// a shape on. The paper's w_reg = 5 on e would hold e at the regressed P̄, whose expressions are
-// shrunk towards the training mean (a fern's bins average many pairs): on the sample clips the
-// regressed mouthSmile follows MediaPipe's (correlation 0.95) at a fifth of the landmarks'
-// amplitude (models/expressions.md), so e has its own, smaller w_reg.
+// a shape on. e has its own w_reg: the regressed landmarks hardly show the subtle smiles of
+// the sample clips, so with the paper's 5 the fit to them drew the smile to 0, while the
+// regressed e itself follows MediaPipe's mouthSmile (correlation 0.95 on cap12_edit); at 50 it
+// keeps the regressed expression and E_fit still moves e where the landmarks clearly say so
+// (models/expressions.md).
 //
 // Units: E_fit is in pixels². The parts of P are not (e is unitless, R radians, t cm), so
 // E_reg and E_tm weigh each coordinate by its effect on the landmarks: the squared norm of its
