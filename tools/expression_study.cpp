@@ -36,10 +36,10 @@
 namespace {
 
 using namespace dde;
-using Points = Eigen::Matrix<double, 68, 2>;
+using Points = dataset::Landmarks;
 
 // Landmark measures, as fractions of the outer eye-corner distance (36-45).
-double iod(const Points& p) { return (p.row(36) - p.row(45)).norm(); }
+double iod(const Points& p) { return dataset::interOcularDistance(p); }
 double mouthWidth(const Points& p) { return (p.row(48) - p.row(54)).norm() / iod(p); }
 // Eye opening: mean lid distance over the eye's width (right eye 36-41, left 42-47).
 double eyeOpening(const Points& p, bool left) {
@@ -85,7 +85,7 @@ int run_photos(const std::vector<double>& sparsities) {
     for (const auto& face : train) sizes.push_back((face.points.colwise().maxCoeff() - face.points.colwise().minCoeff()).maxCoeff());
     const double size = median(sizes), sigma = 0.01 * size;
     const Eigen::VectorXd motion = face::expressionSparsityWeights(model, size, 1.0, 1.0);  // |J| in pixels
-    const double scale = motion[0] / face::expressionLandmarkMotion(model)[0];
+    const double scale = size / model.frontalLandmarkSize();
     std::printf("median face %.0f px (σ = %.1f px, %.1f px/cm); evidence a shape needs to switch on, in σ:\n", size, sigma, scale);
     for (const char* name : {"jawOpen", "mouthSmile_L", "eyeBlink_L", "browInnerUp_L", "browDown_L", "mouthPucker"}) {
       const double j = motion[model.expressionIndex(name)];

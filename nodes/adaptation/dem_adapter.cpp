@@ -38,8 +38,7 @@ fitting::FitOptions refitOptions(const AdapterOptions& options) {
 }  // namespace
 
 DemAdapter::DemAdapter(const face::FaceModel& model, Calibration initial, AdapterOptions options)
-    : model_(model), options_(options), expressionUpper_(face::landmarkExpressionBounds(model)),
-      refitter_(model, refitOptions(options)), calibration_(std::move(initial)) {
+    : model_(model), options_(options), refitter_(model, refitOptions(options)), calibration_(std::move(initial)) {
   if (calibration_.identity.size() == 0) calibration_.identity = Eigen::VectorXd::Zero(model.identityCount());
   if (calibration_.identity.size() != model.identityCount())
     throw std::invalid_argument("the initial identity has " + std::to_string(calibration_.identity.size()) +
@@ -189,7 +188,7 @@ void DemAdapter::solveJointly() {
       b.free = {0, 1, 2, 3, 4, 5};
       for (int i = 0; i < expressions; ++i) {
         const double value = shape.expression[i], push = expressionG[i];
-        const double upper = expressionUpper_[i];
+        const double upper = model_.landmarkExpressionBounds()[i];
         if (upper > 0 && !((value <= 0 && push < 0) || (value >= upper && push > 0))) b.free.push_back(kPose + i);
       }
       const int m = static_cast<int>(b.free.size());
@@ -238,7 +237,7 @@ void DemAdapter::solveJointly() {
         t = Eigen::Vector3d(t.x() / t.z() + step[3], t.y() / t.z() + step[4], 1.0) * z;
         for (int a = kPose; a < static_cast<int>(b.free.size()); ++a) {
           double& weight = shape.expression[b.free[a] - kPose];
-          weight = std::clamp(weight + step[a], 0.0, expressionUpper_[b.free[a] - kPose]);
+          weight = std::clamp(weight + step[a], 0.0, model_.landmarkExpressionBounds()[b.free[a] - kPose]);
         }
         valid = step.allFinite() && shape.pose.translation.z() > 1.0;  // in front of the camera
       }

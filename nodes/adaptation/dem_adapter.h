@@ -113,7 +113,6 @@ class DemAdapter {
 
   const face::FaceModel& model_;
   AdapterOptions options_;
-  Eigen::VectorXd expressionUpper_;  // e's upper bounds (face::landmarkExpressionBounds)
   fitting::Fitter refitter_;
   Calibration calibration_;
   std::vector<Keyframe> keyframes_;

@@ -318,6 +318,22 @@ void FaceModel::measureContourFractions() {
 }
 
 void FaceModel::prepareLandmarkData() {
+  // The landmark fits' view of the expressions (landmark_expressions.h).
+  landmarkExpressionBounds_ = Eigen::VectorXd::Ones(expressionCount());
+  for (int j = 0; j < expressionCount(); ++j)
+    if (expressionNames_[j].starts_with("eyeLook") || expressionNames_[j].starts_with("cheekPuff"))
+      landmarkExpressionBounds_[j] = 0;
+  expressionLandmarkMotion_ = Eigen::VectorXd::Zero(expressionCount());
+  Eigen::Matrix2Xd frontal(2, kLandmarkCount);
+  for (int k = 0; k < kLandmarkCount; ++k) {
+    const int vertex = landmarkVertices_[k];
+    frontal.col(k) = neutral_.col(vertex).head<2>().cast<double>();
+    for (int axis = 0; axis < 2; ++axis)
+      expressionLandmarkMotion_ += expressionBasis_.row(3 * vertex + axis).transpose().cast<double>().cwiseAbs2();
+  }
+  expressionLandmarkMotion_ = expressionLandmarkMotion_.cwiseSqrt();
+  frontalLandmarkSize_ = (frontal.rowwise().maxCoeff() - frontal.rowwise().minCoeff()).maxCoeff();
+
   const int vertexCount = this->vertexCount();
   slotOfVertex_.assign(vertexCount, -1);
   landmarkSlotVertices_.clear();

@@ -159,6 +159,16 @@ class FaceModel {
   // Entry n-1 is the figure for keeping n modes (75 modes: 99.2%).
   const std::vector<double>& landmarkVarianceExplained() const { return landmarkVarianceExplained_; }
 
+  // How a fit to the 68 landmarks treats the expressions (landmark_expressions.h), derived
+  // once after build() and load(). Per expression, the upper bound of its weight in a landmark
+  // fit: 1, or 0 for the shapes the landmarks cannot tell (eyeLook*, cheekPuff).
+  const Eigen::VectorXd& landmarkExpressionBounds() const { return landmarkExpressionBounds_; }
+  // Per expression, how far it moves the 68 landmarks of the frontal mean face at full weight
+  // (the norm of their image-plane motion, x and y), centimetres.
+  const Eigen::VectorXd& expressionLandmarkMotion() const { return expressionLandmarkMotion_; }
+  // The larger side of the frontal mean face's landmark box (x, y), centimetres.
+  double frontalLandmarkSize() const { return frontalLandmarkSize_; }
+
  private:
   friend class FaceModelIo;
   friend class LandmarkEvaluator;
@@ -180,6 +190,8 @@ class FaceModel {
   std::vector<int> mirrorVertex_;
   std::vector<double> landmarkVarianceExplained_;
   std::array<Eyeball, 2> eyeballs_;  // EyeSide order
+  Eigen::VectorXd landmarkExpressionBounds_, expressionLandmarkMotion_;
+  double frontalLandmarkSize_ = 0;
 
   // Vertices landmarks can use (internal ones and every contour candidate), their slot, and
   // the linearised area-weighted normals there: neutral (3 x C), per identity mode and per

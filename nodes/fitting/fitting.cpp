@@ -93,8 +93,7 @@ struct State {
 class FitRun {
  public:
   FitRun(const face::FaceModel& model, const FitOptions& options, const std::vector<Observation>& images)
-      : model_(model), options_(options), images_(images), evaluator_(model),
-        expressionUpper_(face::landmarkExpressionBounds(model)) {
+      : model_(model), options_(options), images_(images), evaluator_(model) {
     double meanSigma2 = 0;
     for (const auto& image : images_) {
       const double sigma =
@@ -261,7 +260,7 @@ class FitRun {
       g.segment(o + kPose, expressions) -= lambda * image.expression;
       g.segment(o + kPose, expressions) -= 0.5 * sparsity_[i];  // ½ d/de of λ·e (e ≥ 0), as the rows above
       lower.segment(o + kPose, expressions) = -image.expression;
-      upper.segment(o + kPose, expressions) = expressionUpper_ - image.expression;
+      upper.segment(o + kPose, expressions) = model_.landmarkExpressionBounds() - image.expression;
       if (fitIdentity) {
         const Eigen::MatrixXd& Ju = jacobians.identity;
         H.block(o, u0, perImage, identities).noalias() += J.transpose() * Ju;
@@ -287,7 +286,7 @@ class FitRun {
           const int o = perImage * i;
           image.pose.rotation = face::applyRotationUpdate(image.pose.rotation, step.segment<3>(o));
           image.pose.translation += step.segment<3>(o + 3);
-          image.expression = (image.expression + step.segment(o + kPose, expressions)).cwiseMax(0.0).cwiseMin(expressionUpper_);
+          image.expression = (image.expression + step.segment(o + kPose, expressions)).cwiseMax(0.0).cwiseMin(model_.landmarkExpressionBounds());
           valid = valid && image.pose.translation.z() > 1.0;  // stay in front of the camera
         }
         if (fitIdentity) trial.identity += step.segment(u0, identities);
@@ -382,7 +381,6 @@ class FitRun {
   face::LandmarkEvaluator evaluator_;
   std::vector<double> sigma2_;
   std::vector<Eigen::VectorXd> sparsity_;  // λ of each image's sparsity prior
-  Eigen::VectorXd expressionUpper_;        // e's upper bounds (face::landmarkExpressionBounds)
   std::vector<Eigen::VectorXd> targets_;
   double identityWeight_ = 0;
   double relaxation_ = 1;  // > 1 while a fresh fit is still finding its basin
@@ -502,7 +500,7 @@ ShapeFit Fitter::fitShape(const Observation& image, const Eigen::VectorXd& ident
   FitRun run(*model_, options, images);
   State state;
   state.identity = identity;
-  state.images = {ImageState{start->expression.cwiseMax(0.0).cwiseMin(face::landmarkExpressionBounds(*model_)),
+  state.images = {ImageState{start->expression.cwiseMax(0.0).cwiseMin(model_->landmarkExpressionBounds()),
                               start->pose, start->bindings}};
   run.fitAtFocal(state, focal, false, false);
   return run.shapeFit(0, state.images[0], focal);

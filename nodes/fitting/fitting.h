@@ -18,8 +18,8 @@
 // of evidence but a smile only at 2.9σ, a blink at 6.4σ, a brow at 9σ on a 200 px face: the
 // training fits had no smiles, blinks or raised brows (models/expressions.md). Real labels
 // are several σ off the model (mean residual ~7 px), so the bar is set low (w_s = 0.5).
-// The shapes landmarks cannot tell (face::landmarkExpressionBounds: eyeLook*, cheekPuff)
-// are held at 0.
+// The shapes landmarks cannot tell (FaceModel::landmarkExpressionBounds: eyeLook*,
+// cheekPuff) are held at 0.
 //
 // Method, for a fixed focal length: coordinate descent between the two blocks that cannot be
 // optimised together — the contour vertex choice (re-selected for the current pose) and all

@@ -154,7 +154,7 @@ PostProcessResult PostProcessor::process(const tracking::ShapeVector& regressed,
   Eigen::VectorXd lower = Eigen::VectorXd::Constant(kUnknowns, -std::numeric_limits<double>::infinity());
   Eigen::VectorXd upper = Eigen::VectorXd::Constant(kUnknowns, std::numeric_limits<double>::infinity());
   lower.head(kE).setZero();
-  upper.head(kE) = face::landmarkExpressionBounds(evaluator_.model());
+  upper.head(kE) = evaluator_.model().landmarkExpressionBounds();
   Eigen::VectorXd x = target;
   x.head(kE) = x.head(kE).cwiseMax(0.0).cwiseMin(upper.head(kE));
 

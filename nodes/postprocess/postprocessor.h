@@ -8,8 +8,8 @@
 //   E_tm  = ‖P^(t−2) − 2P^(t−1) + P‖²             the two previous outputs
 //
 // over P = (e, R, t) with e in [0,1] (the shapes landmarks cannot tell held at 0:
-// face::landmarkExpressionBounds), by L-BFGS-B (LBFGSpp); D then follows as S minus the
-// projection. The contour vertex choice is held at the regressed shape's.
+// FaceModel::landmarkExpressionBounds), by L-BFGS-B (LBFGSpp); D then follows as S minus
+// the projection. The contour vertex choice is held at the regressed shape's.
 //
 // E_fit carries the priors of the fits the regressor was trained on, so that the e it gives
 // the regressed landmarks means what e meant in training: the same landmark evidence switches

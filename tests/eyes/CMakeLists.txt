@@ -6,4 +6,4 @@ dde_benchmark(eyes_bench SOURCES eyes_bench.cpp MODULES dde_eyes dde_face_model
   LINK dde_framework ${OpenCV_LIBS} benchmark::benchmark_main)
 # The evaluation against MediaPipe on the sample clips (a tool: see pupil_eval.cpp).
 add_executable(pupil_eval pupil_eval.cpp)
-dde_link_modules(pupil_eval dde_eyes dde_face_model dde_framework yaml-cpp ZLIB::ZLIB ${OpenCV_LIBS})
+dde_link_modules(pupil_eval dde_eyes dde_face_model dde_framework dde_reference_compare yaml-cpp ZLIB::ZLIB ${OpenCV_LIBS})

@@ -36,21 +36,18 @@
 #include "nodes/eyes/pupil.h"
 #include "nodes/face_model/face_model.h"
 #include "nodes/face_model/landmarks.h"
+#include "tools/dde/reference_compare.h"
 
 namespace {
 
 using namespace dde;
+using compare::correlation;
+using compare::percentile;
 
 // iBUG 36-47 -> MediaPipe indices (shared/tools/score_blend.py's MAP).
 const int kMpEye[12] = {33, 160, 158, 133, 153, 144, 362, 385, 387, 263, 373, 380};
 const char* kLook[8] = {"eyeLookInLeft",  "eyeLookOutLeft",  "eyeLookUpLeft",  "eyeLookDownLeft",
                         "eyeLookInRight", "eyeLookOutRight", "eyeLookUpRight", "eyeLookDownRight"};
-
-std::string mirrorName(const std::string& n) {
-  if (n.size() > 4 && n.compare(n.size() - 4, 4, "Left") == 0) return n.substr(0, n.size() - 4) + "Right";
-  if (n.size() > 5 && n.compare(n.size() - 5, 5, "Right") == 0) return n.substr(0, n.size() - 5) + "Left";
-  return n;
-}
 
 struct MpFrame {
   std::map<std::string, double> scores;
@@ -125,28 +122,6 @@ std::map<int, RecFrame> readRecord(const std::string& path) {
   return out;
 }
 
-double correlation(const std::vector<double>& a, const std::vector<double>& b) {
-  const double n = static_cast<double>(a.size());
-  if (a.size() < 3) return NAN;
-  double ma = 0, mb = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) ma += a[i], mb += b[i];
-  ma /= n, mb /= n;
-  double sab = 0, saa = 0, sbb = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    sab += (a[i] - ma) * (b[i] - mb), saa += (a[i] - ma) * (a[i] - ma), sbb += (b[i] - mb) * (b[i] - mb);
-  }
-  if (saa < 1e-12 || sbb < 1e-12) return NAN;
-  return sab / std::sqrt(saa * sbb);
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double pos = p / 100 * (v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(pos);
-  const double f = pos - i;
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-}
 
 // Offset of a point in the eye from the corner midpoint, along / across the corner line, in
 // eye widths.
@@ -293,7 +268,7 @@ int main(int argc, char** argv) {
           const int at = static_cast<int>(std::find(names.begin(), names.end(), kLook[k]) - names.begin());
           ours[k].push_back(arkit[at]);
           theirs[k].push_back(m->second.scores.at(kLook[k]));
-          theirsMirrored[k].push_back(m->second.scores.at(mirrorName(kLook[k])));
+          theirsMirrored[k].push_back(m->second.scores.at(compare::mirrored(kLook[k])));
         }
         if (gaze[0].found || gaze[1].found) {
           const int n = int(gaze[0].found) + int(gaze[1].found);
@@ -327,7 +302,7 @@ int main(int argc, char** argv) {
                   correlation(yawAll, mpYaw), correlation(pitchAll, mpPitch));
       for (int k = 0; k < 8; ++k) {
         std::printf("%-17s corr %6.3f (vs MediaPipe's %-17s %6.3f)  ours p5..p95 %.2f..%.2f  MP %.2f..%.2f\n", kLook[k],
-                    correlation(ours[k], theirs[k]), mirrorName(kLook[k]).c_str(),
+                    correlation(ours[k], theirs[k]), compare::mirrored(kLook[k]).c_str(),
                     correlation(ours[k], theirsMirrored[k]), percentile(ours[k], 5), percentile(ours[k], 95),
                     percentile(theirs[k], 5), percentile(theirs[k], 95));
       }

@@ -205,7 +205,7 @@ TEST(SyntheticFit, SmilesBlinksAndBrowsComeBackAtPhotoNoise) {
     smile += pair("mouthSmile") / kTrials;
     blink += pair("eyeBlink") / kTrials;
     brows += pair("browInnerUp") / kTrials;
-    // The shapes the landmarks cannot tell stay at 0 (face::landmarkExpressionBounds).
+    // The shapes the landmarks cannot tell stay at 0 (FaceModel::landmarkExpressionBounds).
     EXPECT_EQ(pair("eyeLookDown") + pair("eyeLookIn") + pair("cheekPuff"), 0.0);
   }
   // Measured (identity fitted too, noise 1% of the face size): smile 0.40, blink 0.61, brows

@@ -4,7 +4,6 @@
 #include <random>
 
 #include "nodes/postprocess/postprocessor.h"
-#include "nodes/face_model/landmark_expressions.h"
 #include "tests/face_model/test_model.h"
 
 namespace dde::postprocess {
@@ -75,7 +74,7 @@ TEST(PostProcessor, ExpressionsAreBoundedAndTheFitBeatsClampingTheRegression) {
   EXPECT_LE(fitOnly.shape.expression.maxCoeff(), 1.0);
 
   tracking::ShapeVector clamped = regressed;
-  clamped.expression = regressed.expression.cwiseMax(0.0).cwiseMin(face::landmarkExpressionBounds(testModel()));
+  clamped.expression = regressed.expression.cwiseMax(0.0).cwiseMin(testModel().landmarkExpressionBounds());
   const Eigen::Matrix2Xd clampedProjection =
       evaluator.evaluate(clamped.expression, clamped.pose, scene.camera, &scene.bindings).image;
   clamped.displacements = scene.landmarks - clampedProjection;
