@@ -1,5 +1,6 @@
 # Gaze (issue #16): the pupil of each eye from the frame and the eye landmarks, the eyeball's
-# rotation from the pupil, the head pose and an eyeball model, and ARKit's eyeLook* weights.
+# rotation from the pupil, the head pose and an eyeball model, and ARKit's eyeLook* weights;
+# the lid opening from the eye's pixels (eyeBlink).
 dde_module(eyes
-  SOURCES pupil.cpp gaze.cpp
+  SOURCES pupil.cpp gaze.cpp eyelid.cpp
   LINK dde_face_model Eigen3::Eigen ${OpenCV_LIBS})

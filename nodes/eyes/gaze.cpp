@@ -15,14 +15,6 @@ Eigen::Vector2d project(const Eigen::Vector3d& X, const face::Camera& camera) {
   return camera.focal * X.head<2>() / X.z() + camera.principalPoint;
 }
 
-int arkitIndex(std::string_view name) {
-  const auto& names = face::arkitNames();
-  for (int i = 0; i < face::kArkitCount; ++i) {
-    if (names[i] == name) return i;
-  }
-  return -1;
-}
-
 }  // namespace
 
 EyeballPlacement placeEyeball(const Eigen::Matrix3Xd& modelLandmarks, bool leftEye) {
@@ -110,6 +102,7 @@ EyeLookRange defaultEyeLookRange() {
 
 void eyeLookWeights(const tracking::EyeGaze& left, const tracking::EyeGaze& right,
                     std::array<double, face::kArkitCount>& arkit, const EyeLookRange& range) {
+  using face::arkitIndex;
   static const int inLeft = arkitIndex("eyeLookInLeft"), outLeft = arkitIndex("eyeLookOutLeft"),
                    upLeft = arkitIndex("eyeLookUpLeft"), downLeft = arkitIndex("eyeLookDownLeft"),
                    inRight = arkitIndex("eyeLookInRight"), outRight = arkitIndex("eyeLookOutRight"),

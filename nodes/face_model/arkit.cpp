@@ -21,6 +21,13 @@ const std::array<std::string_view, kArkitCount>& arkitNames() {
   return names;
 }
 
+int arkitIndex(std::string_view name) {
+  const auto& names = arkitNames();
+  for (int i = 0; i < kArkitCount; ++i)
+    if (names[i] == name) return i;
+  return -1;
+}
+
 ArkitMapping::ArkitMapping(const std::vector<std::string>& expressionNames) {
   const auto& names = arkitNames();
   for (const auto& name : expressionNames) {

@@ -17,6 +17,8 @@ inline constexpr int kArkitCount = 52;
 
 // ARKit's names in Apple's documented order (eyeBlinkLeft ... tongueOut).
 const std::array<std::string_view, kArkitCount>& arkitNames();
+// The position of an ARKit name in arkitNames(), or -1.
+int arkitIndex(std::string_view name);
 
 class ArkitMapping {
  public:

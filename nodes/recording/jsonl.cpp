@@ -16,7 +16,7 @@ void appendNumber(std::string& out, double value) {
   out.append(text, result.ptr);
 }
 
-// `, "NAME": {"found": .., "pupil": [x, y], "yaw": .., "pitch": ..}`
+// `, "NAME": {"found": .., "pupil": [x, y], "yaw": .., "pitch": .., "opening": .. or null}`
 void appendEye(std::string& out, const char* name, const tracking::EyeGaze& eye) {
   out += ", \"";
   out += name;
@@ -30,6 +30,9 @@ void appendEye(std::string& out, const char* name, const tracking::EyeGaze& eye)
   appendNumber(out, eye.yaw);
   out += ", \"pitch\": ";
   appendNumber(out, eye.pitch);
+  out += ", \"opening\": ";
+  if (eye.opening) appendNumber(out, *eye.opening);
+  else out += "null";
   out += "}";
 }
 

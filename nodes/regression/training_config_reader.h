@@ -48,7 +48,7 @@ class TrainingConfigReader {
     try {
       return root_["model"].as<std::string>();
     } catch (const YAML::Exception&) {
-      fail("model", "expected landmarks2d or dde");
+      fail("model", "expected landmarks2d, dde or eyelids");
     }
   }
 

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "framework/packet.h"
@@ -27,6 +28,10 @@ struct EyeGaze {
   Eigen::Vector2d pupil = Eigen::Vector2d::Zero();  // image pixels
   double yaw = 0;                                    // radians
   double pitch = 0;                                  // radians
+  // The lid opening read from the eye's pixels (nodes/eyes/eyelid.h): the mean distance of
+  // the lids over the corner distance (~0.3 open, ~0.05 shut); none without an eyelid model
+  // or where the eye is too small or outside the frame.
+  std::optional<double> opening;
 };
 
 struct FaceTrack {

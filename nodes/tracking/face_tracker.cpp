@@ -23,10 +23,14 @@ cv::Rect2d boxOf(const Eigen::Matrix2Xd& points) {
   return {low.x(), low.y(), high.x() - low.x(), high.y() - low.y()};
 }
 
-double median(std::deque<double> values) {
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
+// The q-quantile (0..1) of the values, which must not be empty.
+double quantile(std::deque<double> values, double q) {
+  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(values.size() - 1) + 0.5);
+  std::nth_element(values.begin(), values.begin() + k, values.end());
+  return values[k];
 }
+
+double median(const std::deque<double>& values) { return quantile(values, 0.5); }
 
 fitting::ShapeFit toShapeFit(const ShapeVector& shape, const face::LandmarkBindings& bindings) {
   fitting::ShapeFit fit;
@@ -41,12 +45,17 @@ fitting::ShapeFit toShapeFit(const ShapeVector& shape, const face::LandmarkBindi
 }  // namespace
 
 FaceTracker::FaceTracker(const face::FaceModel& model, const regression::DdeModel* regressor,
-                       const regression::LandmarkModel2d& landmarks, FaceTrackerOptions options)
-    : model_(model), regressor_(regressor), landmarks_(landmarks), options_(options), fitter_(model),
+                       const regression::LandmarkModel2d& landmarks, FaceTrackerOptions options,
+                       const eyes::EyelidModel* eyelids)
+    : model_(model), regressor_(regressor), landmarks_(landmarks), eyelids_(eyelids), options_(options), fitter_(model),
       arkit_(model.expressionNames()),
       meanIdentity_(std::make_shared<face::LandmarkEvaluator>(model, Eigen::VectorXd::Zero(model.identityCount()))) {
   if (options_.source == LandmarkSource::Dde && !regressor_)
     throw std::invalid_argument("the DDE landmark source needs a DDE regressor");
+  blinkLeft_ = model.expressionIndex("eyeBlink_L");
+  blinkRight_ = model.expressionIndex("eyeBlink_R");
+  arkitBlinkLeft_ = face::arkitIndex("eyeBlinkLeft");
+  arkitBlinkRight_ = face::arkitIndex("eyeBlinkRight");
 }
 
 void FaceTracker::setCalibrations(const adaptation::Calibrations& calibrations) {
@@ -102,6 +111,7 @@ void FaceTracker::newUser(Track& track) {
   track.evaluator = meanIdentity_;
   track.selector = adaptation::KeyframeSelector(options_.selection);
   track.displacementHistory.clear();
+  for (auto& ratios : track.openingRatios) ratios.clear();
   track.spikeFrames = 0;
   track.beforePrevious.reset();  // the old user's motion says nothing about the new one's
   track.previousFit.reset();
@@ -201,6 +211,42 @@ FaceTracker::Step FaceTracker::step(Track& track, const cv::Mat& gray, std::int6
   face.leftEye = eyes::locateGaze(gray, points, true, shape.pose, cam, modelPoints);
   face.rightEye = eyes::locateGaze(gray, points, false, shape.pose, cam, modelPoints);
   eyes::eyeLookWeights(face.leftEye, face.rightEye, face.blendshapes);
+  // Blinks from the lids' pixels (nodes/eyes/eyelid.h): the regressed lid landmarks hardly
+  // move on a blink. eyeBlink is where the measured opening lies between the user model's own
+  // openings with that eye's blink at 0 and at 1 (this frame's other weights and pose). The
+  // measurement's bias differs between a person's two eyes (by 0.04 on cap12_edit, where the
+  // model's eyes are alike), so each eye's opening is divided by its share of the two eyes'
+  // median ratios to the model over the last openingHistory frames; the common level, which
+  // drifts with the eyes (MediaPipe's blink rises from 0.05 to 0.14 over cap12_edit), stays.
+  if (eyelids_) {
+    std::array<double, 2> open{}, shut{};
+    for (const int side : {0, 1}) {
+      const bool left = side == 0;
+      EyeGaze& eye = left ? face.leftEye : face.rightEye;
+      eye.opening = eyelids_->opening(gray, eyes::eyeLandmarks(points, left), left);
+      auto modelOpening = [&](double weight) {
+        Eigen::VectorXd e = shape.expression;
+        e[left ? blinkLeft_ : blinkRight_] = weight;
+        return eyes::landmarkOpening(
+            eyes::eyeLandmarks(track.evaluator->evaluate(e, shape.pose, cam, &bindings).image, left));
+      };
+      open[side] = modelOpening(0), shut[side] = modelOpening(1);
+      if (!eye.opening || !(open[side] > 1e-6)) continue;
+      std::deque<double>& ratios = track.openingRatios[side];
+      ratios.push_back(*eye.opening / open[side]);
+      if (static_cast<int>(ratios.size()) > options_.openingHistory) ratios.pop_front();
+    }
+    const auto& ratios = track.openingRatios;
+    const bool balanced = std::min(ratios[0].size(), ratios[1].size()) >= 30;
+    const double left = balanced ? median(ratios[0]) : 1.0, right = balanced ? median(ratios[1]) : 1.0;
+    const std::array<double, 2> share{std::sqrt(left / right), std::sqrt(right / left)};
+    for (const int side : {0, 1}) {
+      const EyeGaze& eye = side == 0 ? face.leftEye : face.rightEye;
+      if (!eye.opening) continue;
+      face.blendshapes[side == 0 ? arkitBlinkLeft_ : arkitBlinkRight_] =
+          eyes::blinkWeight(*eye.opening / share[side], open[side], shut[side]);
+    }
+  }
   return result;
 }
 

@@ -9,7 +9,8 @@
 // - Cpr2d: the 2D landmark regressor from the previous frame's landmark box, then a fit of
 //   (e, R, t) to its landmarks under (u, f) (fitting::Fitter::fitShape, warm-started).
 // Either way each eye's gaze comes from its pupil (nodes/eyes/gaze.h), and with it the ARKit
-// eyeLook* weights, which landmark fits hold at 0.
+// eyeLook* weights, which landmark fits hold at 0; with an eyelid model each eye's opening is
+// read from its pixels (nodes/eyes/eyelid.h) and sets eyeBlink.
 // Measured on the sample clips (README, models/dde.md): with the DDE source the landmarks are
 // ~3% of the inter-ocular distance from dlib's per-frame landmarks and as steady as them, with
 // the 2D path 6-8% and twice as jittery, so the shipped graphs use Dde.
@@ -43,6 +44,7 @@
 //   track's user, identity and |D| history (most often the same person turned away a moment).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -53,6 +55,7 @@
 
 #include "nodes/adaptation/adaptation_packets.h"
 #include "nodes/adaptation/keyframe_selector.h"
+#include "nodes/eyes/eyelid.h"
 #include "nodes/face_model/arkit.h"
 #include "nodes/face_model/face_model.h"
 #include "nodes/fitting/fitting.h"
@@ -81,6 +84,7 @@ struct FaceTrackerOptions {
   double newUserHold = 1.25;         // ... then above this × that median
   int newUserFrames = 4;             // ... for this many frames in all
   int spikeHistory = 60;             // frames of |D| history the median is taken over
+  int openingHistory = 1800;         // frames of measured / model lid opening that balance the eyes
   bool parallelGuesses = false;      // regress the K guesses in parallel (pays when cores are idle)
   postprocess::PostProcessOptions postprocess;
   adaptation::KeyframeSelectorOptions selection;
@@ -89,9 +93,10 @@ struct FaceTrackerOptions {
 class FaceTracker {
  public:
   // The models must outlive the tracker.
-  // `regressor` may be null with LandmarkSource::Cpr2d.
+  // `regressor` may be null with LandmarkSource::Cpr2d; without `eyelids` eyeBlink is e's.
   FaceTracker(const face::FaceModel& model, const regression::DdeModel* regressor,
-             const regression::LandmarkModel2d& landmarks, FaceTrackerOptions options = {});
+             const regression::LandmarkModel2d& landmarks, FaceTrackerOptions options = {},
+             const eyes::EyelidModel* eyelids = nullptr);
 
   struct Result {
     FaceTracks tracks;
@@ -117,6 +122,7 @@ class FaceTracker {
     Eigen::Matrix2Xd landmarks;                                // S of the last frame
     adaptation::KeyframeSelector selector;
     std::deque<double> displacementHistory;                    // mean |D| / IOD per frame
+    std::array<std::deque<double>, 2> openingRatios;          // measured / model lid opening, left/right eye
     int spikeFrames = 0;                                       // frames of a |D| spike so far
     double spikeBase = 0;                                      // the median |D| before it
     bool lost = false;
@@ -141,6 +147,9 @@ class FaceTracker {
   const face::FaceModel& model_;
   const regression::DdeModel* regressor_;
   const regression::LandmarkModel2d& landmarks_;
+  const eyes::EyelidModel* eyelids_;
+  int blinkLeft_ = 0, blinkRight_ = 0;            // eyeBlink_L/R in e
+  int arkitBlinkLeft_ = 0, arkitBlinkRight_ = 0;  // eyeBlinkLeft/Right in the ARKit weights
   FaceTrackerOptions options_;
   fitting::Fitter fitter_;
   face::ArkitMapping arkit_;

@@ -29,6 +29,9 @@ class FaceTrackerNode : public Node {
                             "post-processing) or cpr2d (the 2D regressor and a shape fit; see face_tracker.h)")
         .param<std::string>("model", "models/dde.bin", "the DDE regressor (regressor: dde)")
         .param<std::string>("landmark_model", "models/cpr2d.bin", "the 2D regressor (starts every track)")
+        .param<std::string>("eyelid_model", "models/eyelids.bin",
+                            "the eye-opening regressor that sets eyeBlink from the eyes' pixels; empty: eyeBlink "
+                            "from the regressed expression")
         .param<std::string>("face_model", "", "the face model file; empty: the one dde model build wrote")
         .param<std::int64_t>("max_faces", 1, "faces tracked at once")
         .param<std::int64_t>("guesses", 0, "DDE: K guesses regressed per face and frame; 0: the model's")
@@ -70,7 +73,9 @@ class FaceTrackerNode : public Node {
     options.postprocess.expressionRegularizationWeight = params.get<double>("expression_regularization");
     if (!(options.postprocess.expressionRegularizationWeight >= 0))
       throw std::runtime_error("expression_regularization must be 0 or more");
-    tracker_ = std::make_unique<FaceTracker>(*faceModel_, regressor_.get(), *landmarks_, options);
+    const std::string eyelidPath = params.get<std::string>("eyelid_model");
+    if (!eyelidPath.empty()) eyelids_ = std::make_unique<eyes::EyelidModel>(eyes::EyelidModel::load(eyelidPath));
+    tracker_ = std::make_unique<FaceTracker>(*faceModel_, regressor_.get(), *landmarks_, options, eyelids_.get());
   }
 
   void process(ProcessContext& ctx) override {
@@ -89,6 +94,7 @@ class FaceTrackerNode : public Node {
   std::unique_ptr<face::FaceModel> faceModel_;
   std::unique_ptr<regression::DdeModel> regressor_;
   std::unique_ptr<regression::LandmarkModel2d> landmarks_;
+  std::unique_ptr<eyes::EyelidModel> eyelids_;
   std::unique_ptr<FaceTracker> tracker_;
 };
 DDE_NODE(FaceTracker, FaceTrackerNode);

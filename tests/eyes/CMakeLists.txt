@@ -7,3 +7,6 @@ dde_benchmark(eyes_bench SOURCES eyes_bench.cpp MODULES dde_eyes dde_face_model
 # The evaluation against MediaPipe on the sample clips (a tool: see pupil_eval.cpp).
 add_executable(pupil_eval pupil_eval.cpp)
 dde_link_modules(pupil_eval dde_eyes dde_face_model dde_framework dde_reference_compare yaml-cpp ZLIB::ZLIB ${OpenCV_LIBS})
+# The eye opening from the eye's pixels (nodes/eyes/eyelid.h).
+dde_test(eyelid_test SOURCES eyelid_test.cpp MODULES dde_eyes dde_dataset
+  LINK dde_framework ${OpenCV_LIBS} TIMEOUT 120)

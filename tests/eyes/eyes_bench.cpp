@@ -1,7 +1,8 @@
-// The pupil locator's and the gaze's cost per eye, one core (the tracker runs ~200 frames/s,
+// The pupil locator's, the gaze's and the eyelid model's cost per eye, one core (the tracker runs ~200 frames/s,
 // two eyes each): drawn eyes as wide as the sample clips' (~18 px) and twice that.
 #include <benchmark/benchmark.h>
 
+#include "nodes/eyes/eyelid.h"
 #include "nodes/eyes/gaze.h"
 #include "nodes/eyes/pupil.h"
 #include "tests/eyes/synthetic_eye.h"
@@ -33,5 +34,15 @@ void BM_LocateGaze(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_LocateGaze)->Arg(18)->Unit(benchmark::kMicrosecond);
+
+void BM_EyelidOpening(benchmark::State& state) {
+  const auto eye = dde::eyes::testing::drawEye(static_cast<double>(state.range(0)), 0.08, -0.02);
+  const auto model = dde::eyes::EyelidModel::load(DDE_SOURCE_DIR "/models/eyelids.bin");
+  for (auto _ : state) {
+    auto opening = model.opening(eye.gray, eye.landmarks, true);
+    benchmark::DoNotOptimize(opening);
+  }
+}
+BENCHMARK(BM_EyelidOpening)->Arg(18)->Arg(40)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -2,11 +2,13 @@
 // validation split). The configuration's `model:` key says which: `landmarks2d` (default) is
 // the 2D landmark regressor (ESR with triangle-indexed features; mirrored per the config, with
 // the Viola-Jones → landmark box calibration), `dde` the DDE shape-vector regressor trained on
-// the fit cache of `dde fit` (photos and their mirrors as fitted).
+// the fit cache of `dde fit` (photos and their mirrors as fitted), `eyelids` the eye-opening
+// regressor of nodes/eyes/eyelid.h (both eyes of every training face, reported on validation).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <random>
 
 #include <unistd.h>
 
@@ -16,6 +18,7 @@
 #include "framework/paths.h"
 #include "nodes/dataset/dataset.h"
 #include "nodes/detection/face_detector.h"
+#include "nodes/eyes/eyelid.h"
 #include "nodes/face_model/face_model.h"
 #include "nodes/fitting/fit_cache.h"
 #include "nodes/regression/dde_trainer.h"
@@ -147,17 +150,90 @@ int trainLandmarks2d(const cli::ArgParser& parser) {
   return 0;
 }
 
+eyes::EyelidTrainingConfig loadEyelidConfig(const fs::path& file) {
+  regression::TrainingConfigReader reader(file);
+  const YAML::Node& root = reader.root();
+  reader.onlyKeys(root, "(top level)", {"model", "crops"});
+  eyes::EyelidTrainingConfig config;
+  const auto crops = root["crops"];
+  reader.onlyKeys(crops, "crops", {"jitters", "jitter_sigma", "ridge", "seed"});
+  reader.read(crops, "crops", "jitters", config.jitters, 1, 100);
+  reader.read(crops, "crops", "jitter_sigma", config.jitterSigma, 0, 0.3);
+  reader.read(crops, "crops", "ridge", config.ridge, 0, 100);
+  reader.read(crops, "crops", "seed", config.seed, 0, 4e9);
+  return config;
+}
+
+// Both eyes of each face, `jitters` crops each, read with a progress line.
+std::vector<eyes::EyelidSample> eyelidSamples(const std::vector<dataset::LabelledFace>& faces, int jitters,
+                                              double jitterSigma, std::uint32_t seed, const char* what) {
+  std::mt19937 random(seed);
+  std::vector<eyes::EyelidSample> samples;
+  const bool tty = isatty(2);
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    cv::Mat gray = cv::imread(faces[i].image.string(), cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) throw std::runtime_error("cannot read image " + faces[i].image.string());
+    eyes::addEyelidSamples(gray, faces[i].points.transpose(), jitters, jitterSigma, random, samples);
+    if ((i + 1) % 100 == 0 || i + 1 == faces.size())
+      std::fprintf(stderr, "%s[train] %s eyes: %zu/%zu faces%s", tty ? "\r" : "", what, i + 1, faces.size(),
+                   tty ? "" : "\n");
+  }
+  if (tty) std::fprintf(stderr, "\n");
+  return samples;
+}
+
+int trainEyelids(const cli::ArgParser& parser) {
+  const auto config = loadEyelidConfig(parser.get("config"));
+  const fs::path facesDir = parser.has("faces") ? fs::path(parser.get("faces")) : dataDir() / "faces";
+  const fs::path out = parser.has("out") ? parser.get("out") : "models/eyelids.bin";
+  const auto start = std::chrono::steady_clock::now();
+  auto load = dataset::loadFolder(facesDir);
+  for (const auto& error : load.errors) std::cerr << "dde train: skipping " << error << "\n";
+  const auto train = dataset::select(load.faces, dataset::Split::Train);
+  const auto validation = dataset::select(load.faces, dataset::Split::Validation);
+  if (train.size() < 2) throw std::runtime_error("fewer than two training faces in " + facesDir.string());
+  const auto samples = eyelidSamples(train, config.jitters, config.jitterSigma, config.seed, "training");
+  const eyes::EyelidModel model = eyes::trainEyelidModel(samples, config);
+  model.save(out);
+
+  // Validation: the labelled corners, and corners jittered as in training (the tracker's).
+  for (const int jitters : {1, 2}) {
+    auto held = eyelidSamples(validation, jitters, config.jitterSigma, config.seed + 1, "validation");
+    if (jitters == 2) std::erase_if(held, [i = 0](const auto&) mutable { return i++ % 2 == 0; });
+    if (held.empty()) continue;
+    double error = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, closed = 0;
+    int closedCount = 0;
+    for (const auto& s : held) {
+      const double p = std::max(0.0, static_cast<double>(model.weights.dot(s.features) + model.bias));
+      error += std::abs(p - s.opening);
+      sx += p, sy += s.opening, sxx += p * p, syy += s.opening * s.opening, sxy += p * s.opening;
+      if (s.opening < 0.1) closed += p, ++closedCount;
+    }
+    const double n = static_cast<double>(held.size());
+    const double corr = (sxy / n - sx * sy / n / n) / std::sqrt((sxx / n - sx * sx / n / n) * (syy / n - sy * sy / n / n));
+    std::printf("validation (%s corners): %zu eyes, opening mean |error| %.3f, correlation %.3f; "
+                "%d eyes nearly closed (< 0.1): predicted %.3f on average\n",
+                jitters == 1 ? "labelled" : "jittered", held.size(), error / n, corr, closedCount,
+                closedCount ? closed / closedCount : 0.0);
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("trained %s: %zu eye crops from %zu faces, %.0f s\n", out.string().c_str(), samples.size(),
+              train.size(), seconds);
+  return 0;
+}
+
 int runTrain(const std::vector<std::string>& args) {
   cli::ArgParser parser("dde train",
                         "Train a regressor on the train split of the labelled faces and write the model file. "
                         "The configuration's `model:` key says which: landmarks2d (default; the 2D first-frame "
                         "regressor, from the labelled faces, mirrored as configured) or dde (the DDE shape-vector "
-                        "regressor, from the fit cache of `dde fit`). Writes a checkpoint OUT.checkpoint after "
-                        "every stage and resumes from it when rerun with the same configuration.");
-  parser.option("config", "FILE", "training configuration (YAML): models/cpr2d.yaml or models/dde.yaml",
+                        "regressor, from the fit cache of `dde fit`) or eyelids (the eye-opening regressor, from "
+                        "the labelled faces). The regressors write a checkpoint OUT.checkpoint after every stage "
+                        "and resume from it when rerun with the same configuration.");
+  parser.option("config", "FILE", "training configuration (YAML): models/cpr2d.yaml, models/dde.yaml or models/eyelids.yaml",
                 "models/cpr2d.yaml");
-  parser.option("out", "FILE", "model file to write (default: models/cpr2d.bin or models/dde.bin)");
-  parser.option("faces", "DIR", "labelled faces, landmarks2d only (default: $DDE_DATA_DIR/faces)");
+  parser.option("out", "FILE", "model file to write (default: models/cpr2d.bin, models/dde.bin or models/eyelids.bin)");
+  parser.option("faces", "DIR", "labelled faces, landmarks2d and eyelids (default: $DDE_DATA_DIR/faces)");
   parser.option("fits", "CACHE", "fit cache of the train split, dde only (from `dde fit`)", "build/train.ddefit");
   parser.option("face-model", "FILE", "face model, dde only (default: the one `dde model build` wrote)", "");
   parser.option("threads", "N", "worker threads (overrides regressor.threads)");
@@ -165,9 +241,10 @@ int runTrain(const std::vector<std::string>& args) {
   const std::string kind = regression::TrainingConfigReader(parser.get("config")).modelKind();
   if (kind == "dde") return trainDde(parser);
   if (kind == "landmarks2d") return trainLandmarks2d(parser);
-  throw std::runtime_error(parser.get("config") + ": model: expected landmarks2d or dde, got '" + kind + "'");
+  if (kind == "eyelids") return trainEyelids(parser);
+  throw std::runtime_error(parser.get("config") + ": model: expected landmarks2d, dde or eyelids, got '" + kind + "'");
 }
 
 }  // namespace
 
-DDE_COMMAND(train, "train the 2D landmark or the DDE regressor on the train split", runTrain);
+DDE_COMMAND(train, "train the 2D landmark, the DDE or the eyelid regressor on the train split", runTrain);

@@ -1,0 +1,219 @@
+#include "nodes/eyes/eyelid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <Eigen/Cholesky>
+#include <opencv2/imgproc.hpp>
+
+#include "framework/binary_io.h"
+
+namespace dde::eyes {
+
+namespace {
+
+constexpr int kCropWidth = kLidPixels * 3 / 2;  // 1.5 eye widths
+constexpr int kCropHeight = kLidPixels;         // 1 eye width
+constexpr int kCell = 6;                        // gradient histogram cells, crop px
+constexpr int kBins = 8;                        // unsigned orientations over 180°
+constexpr int kCellsX = kCropWidth / kCell, kCellsY = kCropHeight / kCell;
+constexpr int kThumbW = kCropWidth / 2, kThumbH = kCropHeight / 2;  // gray levels at 1/2
+constexpr int kFeatureCount = kThumbW * kThumbH + kCellsX * kCellsY * kBins;
+
+const BinaryFormat kFileFormat{"DDEEYELD", 1, "eyelid model", "retrain it (dde train --config models/eyelids.yaml)"};
+
+// The crop of an eye from its corners (frame pixels), outer corner on the left; false when
+// the eye is too narrow or the crop leaves the frame.
+bool eyeCrop(const cv::Mat& gray, const Eigen::Vector2d& outer, const Eigen::Vector2d& inner, bool leftEye,
+             double minWidth, cv::Mat& crop) {
+  const double width = (inner - outer).norm();
+  if (!(width >= minWidth) || gray.empty() || gray.type() != CV_8UC1) return false;
+  // d runs from the corner on the image's left to the one on its right; v is "down".
+  const Eigen::Vector2d d = (leftEye ? outer - inner : inner - outer) / width;
+  const Eigen::Vector2d v(-d.y(), d.x());
+  const Eigen::Vector2d u = leftEye ? Eigen::Vector2d(-d) : d;  // crop x: outer → inner
+  const Eigen::Vector2d centre = 0.5 * (outer + inner);
+  const double a = width / kLidPixels;
+  const double cx = 0.5 * (kCropWidth - 1), cy = 0.5 * (kCropHeight - 1);
+  const Eigen::Vector2d shift = centre - a * (cx * u + cy * v);
+  for (const double X : {0.0, kCropWidth - 1.0}) {
+    for (const double Y : {0.0, kCropHeight - 1.0}) {
+      const Eigen::Vector2d p = shift + a * (X * u + Y * v);
+      if (!(p.x() >= 0 && p.y() >= 0 && p.x() <= gray.cols - 1 && p.y() <= gray.rows - 1)) return false;
+    }
+  }
+  const cv::Matx23d toFrame(a * u.x(), a * v.x(), shift.x(), a * u.y(), a * v.y(), shift.y());
+  cv::warpAffine(gray, crop, toFrame, cv::Size(kCropWidth, kCropHeight), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                 cv::BORDER_REPLICATE);
+  return true;
+}
+
+Eigen::VectorXf cropFeatures(const cv::Mat& crop) {
+  Eigen::VectorXf f(kFeatureCount);
+  // Gray levels at a quarter of the resolution, zero mean and unit spread (light and skin).
+  cv::Mat thumb;
+  cv::resize(crop, thumb, cv::Size(kThumbW, kThumbH), 0, 0, cv::INTER_AREA);
+  double mean = 0, square = 0;
+  for (int y = 0; y < kThumbH; ++y)
+    for (int x = 0; x < kThumbW; ++x) {
+      const double g = thumb.at<std::uint8_t>(y, x);
+      mean += g, square += g * g;
+    }
+  const double n = kThumbW * kThumbH;
+  mean /= n;
+  const double spread = std::sqrt(std::max(square / n - mean * mean, 0.0)) + 4.0;  // 4: flat crops stay finite
+  int k = 0;
+  for (int y = 0; y < kThumbH; ++y)
+    for (int x = 0; x < kThumbW; ++x) f[k++] = static_cast<float>((thumb.at<std::uint8_t>(y, x) - mean) / spread);
+
+  // Gradient orientation histograms per cell, the whole histogram scaled to unit length.
+  Eigen::VectorXf hist = Eigen::VectorXf::Zero(kCellsX * kCellsY * kBins);
+  for (int y = 1; y + 1 < kCropHeight; ++y) {
+    for (int x = 1; x + 1 < kCropWidth; ++x) {
+      const double gx = crop.at<std::uint8_t>(y, x + 1) - crop.at<std::uint8_t>(y, x - 1);
+      const double gy = crop.at<std::uint8_t>(y + 1, x) - crop.at<std::uint8_t>(y - 1, x);
+      const double magnitude = std::hypot(gx, gy);
+      if (magnitude == 0) continue;
+      double angle = std::atan2(gy, gx);
+      if (angle < 0) angle += M_PI;
+      const double position = angle / M_PI * kBins - 0.5;  // bin centres at (b + 0.5)·180°/kBins
+      const int b0 = static_cast<int>(std::floor(position));
+      const double t = position - b0;
+      const int cell = ((y / kCell) * kCellsX + (x / kCell)) * kBins;
+      hist[cell + (b0 + kBins) % kBins] += static_cast<float>((1 - t) * magnitude);
+      hist[cell + (b0 + 1) % kBins] += static_cast<float>(t * magnitude);
+    }
+  }
+  const float norm = hist.norm();
+  if (norm > 0) hist *= std::sqrt(static_cast<float>(kCellsX * kCellsY)) / norm;
+  f.tail(hist.size()) = hist;
+  return f;
+}
+
+}  // namespace
+
+double landmarkOpening(const Eigen::Matrix<double, 2, 6>& eye) {
+  const double width = (eye.col(3) - eye.col(0)).norm();
+  if (!(width > 0)) return 0;
+  return 0.5 * ((eye.col(1) - eye.col(5)).norm() + (eye.col(2) - eye.col(4)).norm()) / width;
+}
+
+double blinkWeight(double measured, double openAtZero, double openAtOne) {
+  const double range = openAtZero - openAtOne;
+  if (!(range > 1e-6)) return 0;
+  return std::clamp((openAtZero - measured) / range, 0.0, 1.0);
+}
+
+Eigen::VectorXf eyelidFeatures(const cv::Mat& gray, const Eigen::Matrix<double, 2, 6>& eye, bool leftEye,
+                               double minWidth) {
+  // iBUG: the right eye's point 0 (36) is its outer corner, the left eye's point 3 (45).
+  const Eigen::Vector2d outer = leftEye ? eye.col(3) : eye.col(0);
+  const Eigen::Vector2d inner = leftEye ? eye.col(0) : eye.col(3);
+  cv::Mat crop;
+  if (!eyeCrop(gray, outer, inner, leftEye, minWidth, crop)) return {};
+  return cropFeatures(crop);
+}
+
+std::optional<double> EyelidModel::opening(const cv::Mat& gray, const Eigen::Matrix<double, 2, 6>& eye,
+                                           bool leftEye) const {
+  // The mean over the crop at the corners and four crops with both corners moved by
+  // kTestShift eye widths (up, down, in, out): it halves the reading's frame-to-frame noise.
+  constexpr double kTestShift = 0.04;
+  const Eigen::Vector2d along = (eye.col(3) - eye.col(0)) * kTestShift;
+  const Eigen::Vector2d across(-along.y(), along.x());
+  double sum = 0;
+  int count = 0;
+  for (const Eigen::Vector2d& shift :
+       {Eigen::Vector2d::Zero().eval(), along, Eigen::Vector2d(-along), across, Eigen::Vector2d(-across)}) {
+    Eigen::Matrix<double, 2, 6> moved = eye;
+    moved.colwise() += shift;
+    const Eigen::VectorXf f = eyelidFeatures(gray, moved, leftEye);
+    if (f.size() != weights.size()) return std::nullopt;
+    sum += weights.dot(f) + bias;
+    ++count;
+  }
+  return std::max(0.0, sum / count);
+}
+
+void EyelidModel::save(const std::filesystem::path& file) const {
+  BinaryWriter out;
+  out.put(trainingFingerprint);
+  out.put<std::int32_t>(kLidPixels);
+  out.putArray(weights.data(), static_cast<std::size_t>(weights.size()));
+  out.put(bias);
+  writeBinaryFile(file, kFileFormat, out.bytes());
+}
+
+EyelidModel EyelidModel::load(const std::filesystem::path& file) {
+  const std::string payload = readBinaryFile(file, kFileFormat);
+  BinaryReader in(payload, "eyelid model " + file.string());
+  EyelidModel model;
+  model.trainingFingerprint = in.get<std::uint64_t>("training fingerprint");
+  if (in.get<std::int32_t>("crop resolution") != kLidPixels) in.fail("made for another crop resolution");
+  const auto w = in.getVector<float>("weights", 1 << 16);
+  if (static_cast<int>(w.size()) != kFeatureCount) in.fail("made for another feature layout");
+  model.weights = Eigen::Map<const Eigen::VectorXf>(w.data(), static_cast<Eigen::Index>(w.size()));
+  model.bias = in.get<float>("bias");
+  if (!model.weights.allFinite() || !std::isfinite(model.bias)) in.fail("weights are not finite");
+  if (!in.atEnd()) in.fail("unexpected bytes after the model");
+  return model;
+}
+
+std::uint64_t EyelidTrainingConfig::fingerprint() const {
+  std::ostringstream text;
+  text << "eyelids " << kLidPixels << ' ' << kFeatureCount << ' ' << jitters << ' ' << jitterSigma << ' ' << ridge
+       << ' ' << seed;
+  return fnv1a64(text.str());
+}
+
+void addEyelidSamples(const cv::Mat& gray, const Eigen::Matrix2Xd& landmarks, int jitters, double jitterSigma,
+                      std::mt19937& random, std::vector<EyelidSample>& samples) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (const bool leftEye : {true, false}) {
+    const Eigen::Matrix<double, 2, 6> eye = landmarks.middleCols<6>(leftEye ? 42 : 36);
+    const double width = (eye.col(3) - eye.col(0)).norm();
+    const auto opening = static_cast<float>(landmarkOpening(eye));
+    for (int j = 0; j < std::max(jitters, 1); ++j) {
+      Eigen::Matrix<double, 2, 6> moved = eye;
+      if (j > 0) {
+        for (const int corner : {0, 3})
+          moved.col(corner) += jitterSigma * width * Eigen::Vector2d(normal(random), normal(random));
+      }
+      Eigen::VectorXf f = eyelidFeatures(gray, moved, leftEye);
+      if (f.size() > 0) samples.push_back({std::move(f), opening});
+    }
+  }
+}
+
+EyelidModel trainEyelidModel(const std::vector<EyelidSample>& samples, const EyelidTrainingConfig& config) {
+  if (samples.size() < 2) throw std::runtime_error("eyelid training: fewer than two eye crops");
+  const Eigen::Index n = static_cast<Eigen::Index>(samples.size());
+  const Eigen::Index m = samples.front().features.size();
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(m);
+  double targetMean = 0;
+  for (const auto& s : samples) mean += s.features.cast<double>(), targetMean += s.opening;
+  mean /= static_cast<double>(n);
+  targetMean /= static_cast<double>(n);
+  Eigen::VectorXd scale = Eigen::VectorXd::Zero(m);
+  for (const auto& s : samples) scale += (s.features.cast<double>() - mean).cwiseAbs2();
+  scale = (scale / static_cast<double>(n)).cwiseSqrt().cwiseMax(1e-6);
+  // Normal equations on standardised features (ZᵀZ has n on its diagonal): (ZᵀZ + λ·n·I) w = Zᵀy.
+  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(m, m);
+  Eigen::VectorXd right = Eigen::VectorXd::Zero(m);
+  for (const auto& s : samples) {
+    const Eigen::VectorXd z = (s.features.cast<double>() - mean).cwiseQuotient(scale);
+    normal.selfadjointView<Eigen::Lower>().rankUpdate(z);
+    right += z * (s.opening - targetMean);
+  }
+  normal = normal.selfadjointView<Eigen::Lower>();
+  normal.diagonal().array() += config.ridge * static_cast<double>(n);
+  const Eigen::VectorXd w = normal.ldlt().solve(right);
+  EyelidModel model;
+  model.weights = w.cwiseQuotient(scale).cast<float>();
+  model.bias = static_cast<float>(targetMean - w.cwiseQuotient(scale).dot(mean));
+  model.trainingFingerprint = config.fingerprint();
+  return model;
+}
+
+}  // namespace dde::eyes

@@ -1,0 +1,101 @@
+// nodes/eyes/eyelid.h: the blink weight from an opening, the model file, and (when
+// $DDE_DATA_DIR has the labelled faces) the shipped model on the validation split's eyes.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "framework/binary_io.h"
+#include "framework/paths.h"
+#include "nodes/dataset/dataset.h"
+#include "nodes/eyes/eyelid.h"
+
+namespace dde::eyes {
+namespace {
+
+TEST(BlinkWeight, IsTheFractionOfTheWayFromOpenToShut) {
+  EXPECT_DOUBLE_EQ(blinkWeight(0.30, 0.30, 0.05), 0.0);
+  EXPECT_DOUBLE_EQ(blinkWeight(0.05, 0.30, 0.05), 1.0);
+  EXPECT_NEAR(blinkWeight(0.175, 0.30, 0.05), 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(blinkWeight(0.40, 0.30, 0.05), 0.0);  // wider than open
+  EXPECT_DOUBLE_EQ(blinkWeight(0.00, 0.30, 0.05), 1.0);
+  EXPECT_DOUBLE_EQ(blinkWeight(0.10, 0.05, 0.30), 0.0);  // no range: no blink
+}
+
+TEST(EyelidFeatures, NoneForATinyEyeOrOneOutsideTheFrame) {
+  const cv::Mat gray(100, 100, CV_8UC1, cv::Scalar(120));
+  Eigen::Matrix<double, 2, 6> eye;
+  eye << 40, 44, 48, 52, 48, 44,  //
+      50, 48, 48, 50, 52, 52;
+  EXPECT_GT(eyelidFeatures(gray, eye, false).size(), 0);
+  Eigen::Matrix<double, 2, 6> tiny = eye;
+  tiny.row(0) = (eye.row(0).array() - 40) * 0.3 + 40;  // 3.6 px wide
+  EXPECT_EQ(eyelidFeatures(gray, tiny, false).size(), 0);
+  Eigen::Matrix<double, 2, 6> outside = eye;
+  outside.row(0).array() += 55;
+  EXPECT_EQ(eyelidFeatures(gray, outside, false).size(), 0);
+}
+
+TEST(EyelidModel, RoundTripsAndRejectsADamagedFile) {
+  EyelidModel model;
+  const cv::Mat gray(100, 100, CV_8UC1, cv::Scalar(120));
+  Eigen::Matrix<double, 2, 6> eye;
+  eye << 40, 44, 48, 52, 48, 44, 50, 48, 48, 50, 52, 52;
+  model.weights = Eigen::VectorXf::LinSpaced(eyelidFeatures(gray, eye, true).size(), -0.01f, 0.01f);
+  model.bias = 0.3f;
+  const auto file = std::filesystem::temp_directory_path() / "dde_eyelid_test.bin";
+  model.save(file);
+  const EyelidModel loaded = EyelidModel::load(file);
+  EXPECT_EQ(loaded.weights, model.weights);
+  EXPECT_EQ(loaded.bias, model.bias);
+  ASSERT_TRUE(loaded.opening(gray, eye, true).has_value());
+  EXPECT_NEAR(*loaded.opening(gray, eye, true), *model.opening(gray, eye, true), 1e-6);
+
+  std::filesystem::resize_file(file, std::filesystem::file_size(file) - 3);
+  try {
+    EyelidModel::load(file);
+    FAIL() << "a truncated file loaded";
+  } catch (const BinaryFileError& e) {
+    EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(file);
+}
+
+TEST(EyelidModel, TheShippedModelReadsTheValidationEyes) {
+  const auto faces = dataDir() / "faces";
+  if (!std::filesystem::exists(faces)) GTEST_SKIP() << "no labelled faces in " << dataDir();
+  const EyelidModel model = EyelidModel::load(std::filesystem::path(DDE_SOURCE_DIR) / "models/eyelids.bin");
+  const auto validation = dataset::select(dataset::loadFolder(faces).faces, dataset::Split::Validation);
+  std::vector<double> predicted, labelled;
+  double shutSum = 0, openSum = 0;
+  int shut = 0, open = 0;
+  for (const auto& face : validation) {
+    const cv::Mat gray = cv::imread(face.image.string(), cv::IMREAD_GRAYSCALE);
+    const Eigen::Matrix2Xd points = face.points.transpose();
+    for (const bool left : {true, false}) {
+      const Eigen::Matrix<double, 2, 6> eye = points.middleCols<6>(left ? 42 : 36);
+      const auto reading = model.opening(gray, eye, left);
+      if (!reading) continue;
+      predicted.push_back(*reading);
+      labelled.push_back(landmarkOpening(eye));
+      if (labelled.back() < 0.1) shutSum += *reading, ++shut;
+      if (labelled.back() > 0.25) openSum += *reading, ++open;
+    }
+  }
+  ASSERT_GT(predicted.size(), 400u);
+  const Eigen::Map<const Eigen::ArrayXd> p(predicted.data(), predicted.size()), l(labelled.data(), labelled.size());
+  const double corr = ((p - p.mean()) * (l - l.mean())).mean() /
+                      std::sqrt((p - p.mean()).square().mean() * (l - l.mean()).square().mean());
+  std::printf("validation eyes: %zu, correlation %.3f, shut (< 0.1) %d read %.3f, open (> 0.25) %d read %.3f\n",
+              predicted.size(), corr, shut, shutSum / shut, open, openSum / open);
+  // Measured: correlation 0.84; 15 shut eyes read 0.15 on average, open ones 0.31.
+  EXPECT_GT(corr, 0.75);
+  ASSERT_GT(shut, 5);
+  EXPECT_LT(shutSum / shut, openSum / open - 0.1);
+}
+
+}  // namespace
+}  // namespace dde::eyes
