@@ -1,7 +1,7 @@
 # Training configuration of the default DDE regressor (models/dde.bin): the boosted regressor
 # of Cao et al. 2012 on the DDE shape vector P = (e, R, t, D) (paper §4.1, §6), trained by
 #   build/dde fit --images $DDE_DATA_DIR/faces --split train --out build/train.ddefit   (~7 min)
-#   build/dde train --config models/dde.yaml --fits build/train.ddefit --out models/dde.bin  (~10 min)
+#   build/dde train --config models/dde.yaml --fits build/train.ddefit --out models/dde.bin  (~20 min)
 # on the train split only (never the validation split), photos and mirrors as fitted.
 model: dde
 regressor:
@@ -28,6 +28,11 @@ pairs:                    # guess-truth pairs per fitted face: the paper's five 
   depth_sigma: 0.03       # relative camera distance (A/B as above)
   focal_sigma: 0.08       # relative focal length (A/B as above)
   max_faces: 0            # all fitted faces
+synthesis:                # expression transfer (nodes/fitting/expression_synthesis.h)
+  expressions: 1          # copies of each fitted face with a random smile and/or brows
+  smiles: false           # measured: twice the smile amplitude, but smiles on cap13's calm frames (models/expressions.md)
+  brows: true
+  seed: 1
 refinement:
   displacement_stages: 0  # measured no gain (6.04% vs 6.03% for 3 more ordinary stages)
 runtime:

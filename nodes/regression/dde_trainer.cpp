@@ -44,7 +44,7 @@ std::uint64_t DdeTrainingConfig::fingerprint() const {
   text << "dde " << regressorSettingsText(regressor) << ' ' << rotationPairs << ' ' << translationPairs << ' '
        << expressionPairs << ' ' << identityPairs << ' ' << cameraPairs << ' ' << rotationSigma << ' '
        << translationSigma << ' ' << depthSigma << ' ' << focalSigma << ' ' << maxFaces << ' ' << regressor.stages << ' '
-       << displacementWeight;
+       << displacementWeight << ' ' << synthesizedExpressions << ' ' << synthesisSeed << ' ' << synthesizeSmiles << ' ' << synthesizeBrows;
   return fnv1a64(text.str());
 }
 
@@ -52,7 +52,7 @@ DdeTrainingConfig loadDdeTrainingConfig(const std::filesystem::path& file) {
   TrainingConfigReader reader(file);
   const YAML::Node& root = reader.root();
   if (!root.IsMap()) reader.fail("(top level)", "expected the keys model, regressor, pairs, runtime");
-  reader.onlyKeys(root, "(top level)", {"model", "regressor", "targets", "pairs", "refinement", "runtime"});
+  reader.onlyKeys(root, "(top level)", {"model", "regressor", "targets", "pairs", "refinement", "synthesis", "runtime"});
   if (reader.modelKind() != "dde") reader.fail("model", "expected dde (this file trains the DDE regressor)");
   DdeTrainingConfig config;
   reader.readRegressor(root["regressor"], config.regressor);
@@ -76,6 +76,14 @@ DdeTrainingConfig loadDdeTrainingConfig(const std::filesystem::path& file) {
   const auto refinement = root["refinement"];
   reader.onlyKeys(refinement, "refinement", {"displacement_stages"});
   reader.read(refinement, "refinement", "displacement_stages", config.displacementStages, 0, 100);
+  const auto synthesis = root["synthesis"];
+  reader.onlyKeys(synthesis, "synthesis", {"expressions", "smiles", "brows", "seed"});
+  reader.read(synthesis, "synthesis", "expressions", config.synthesizedExpressions, 0, 20);
+  reader.read(synthesis, "synthesis", "smiles", config.synthesizeSmiles, 0, 1);
+  reader.read(synthesis, "synthesis", "brows", config.synthesizeBrows, 0, 1);
+  if (config.synthesizedExpressions > 0 && !config.synthesizeSmiles && !config.synthesizeBrows)
+    reader.fail("synthesis", "smiles or brows must be true when expressions is above 0");
+  reader.read(synthesis, "synthesis", "seed", config.synthesisSeed, 0, 4e9);
   const auto runtime = root["runtime"];
   reader.onlyKeys(runtime, "runtime", {"guesses"});
   reader.read(runtime, "runtime", "guesses", config.runtimeGuesses, 1, 1000);

@@ -48,6 +48,11 @@ struct DdeTrainingConfig {
   int displacementStages = 0;
   double displacementWeight = 1.0;  // w_D of the target scaling (dde_regressor.h)
   int runtimeGuesses = 10;         // K of §4.2
+  // Expression transfer (nodes/fitting/expression_synthesis.h): copies of each fitted face with
+  // a random smile and/or brows, added to the training faces by `dde train`.
+  int synthesizedExpressions = 0;  // copies per fitted face
+  bool synthesizeSmiles = true, synthesizeBrows = true;
+  std::uint32_t synthesisSeed = 1;
 
   int pairsPerFace() const { return rotationPairs + translationPairs + expressionPairs + identityPairs + cameraPairs; }
   // Hash of every setting that changes the trained stages (see regressorSettingsText).

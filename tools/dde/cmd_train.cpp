@@ -12,6 +12,8 @@
 
 #include <unistd.h>
 
+#include <tbb/parallel_for.h>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -20,6 +22,7 @@
 #include "nodes/detection/face_detector.h"
 #include "nodes/eyes/eyelid.h"
 #include "nodes/face_model/face_model.h"
+#include "nodes/fitting/expression_synthesis.h"
 #include "nodes/fitting/fit_cache.h"
 #include "nodes/regression/dde_trainer.h"
 #include "nodes/regression/landmark_trainer_2d.h"
@@ -73,6 +76,40 @@ int trainDde(const cli::ArgParser& parser) {
       std::fprintf(stderr, "%s[train] reading images: %zu/%zu%s", tty ? "\r" : "", i + 1, fits.faces.size(), tty ? "" : "\n");
   }
   if (tty) std::fprintf(stderr, "\n");
+
+  if (config.synthesizedExpressions > 0) {
+    // Expression transfer: copies of every fitted face with a random smile and/or brows.
+    const std::size_t originals = fits.faces.size();
+    const int copies = config.synthesizedExpressions;
+    std::vector<fitting::SynthesizedFace> made(originals * copies);
+    tbb::parallel_for(std::size_t{0}, made.size(), [&](std::size_t n) {
+      const std::size_t i = n / copies;
+      std::mt19937 random(static_cast<std::uint32_t>(config.synthesisSeed * 1000003u + n));
+      const Eigen::VectorXd target = fitting::randomExpression(model, fits.faces[i].expression, random,
+                                                               {config.synthesizeSmiles, config.synthesizeBrows});
+      made[n] = fitting::transferExpression(model, fits.faces[i], images[i], target, static_cast<int>(n % copies) + 1);
+    });
+    if (parser.has("synthesis-sheet")) {
+      std::vector<const fitting::FittedFace*> shown;
+      std::vector<cv::Mat> shownImages;
+      std::vector<fitting::SynthesizedFace> shownCopies;
+      for (std::size_t n = 0; n < made.size() && shown.size() < 24; n += std::max<std::size_t>(1, made.size() / 24)) {
+        shown.push_back(&fits.faces[n / copies]);
+        shownImages.push_back(images[n / copies]);
+        shownCopies.push_back(made[n]);
+      }
+      const std::string sheet = parser.get("synthesis-sheet");
+      if (!cv::imwrite(sheet, fitting::synthesisSheet(shown, shownImages, shownCopies)))
+        throw std::runtime_error("cannot write the synthesis sheet " + sheet);
+      std::fprintf(stderr, "[train] wrote %s\n", sheet.c_str());
+    }
+    for (auto& copy : made) {
+      fits.faces.push_back(std::move(copy.face));
+      images.push_back(std::move(copy.image));
+    }
+    std::fprintf(stderr, "[train] %zu fitted faces + %zu with transferred expressions\n", originals,
+                 originals * copies);
+  }
 
   const fs::path checkpoint = out.string() + ".checkpoint";
   regression::DdeTrainer trainer(config, model);
@@ -236,6 +273,7 @@ int runTrain(const std::vector<std::string>& args) {
   parser.option("faces", "DIR", "labelled faces, landmarks2d and eyelids (default: $DDE_DATA_DIR/faces)");
   parser.option("fits", "CACHE", "fit cache of the train split, dde only (from `dde fit`)", "build/train.ddefit");
   parser.option("face-model", "FILE", "face model, dde only (default: the one `dde model build` wrote)", "");
+  parser.option("synthesis-sheet", "PNG", "dde with synthesis: write a contact sheet of photos and their copies");
   parser.option("threads", "N", "worker threads (overrides regressor.threads)");
   if (auto status = parser.parse(args)) return *status;
   const std::string kind = regression::TrainingConfigReader(parser.get("config")).modelKind();
