@@ -49,6 +49,17 @@ bool eyeCrop(const cv::Mat& gray, const Eigen::Vector2d& outer, const Eigen::Vec
   return true;
 }
 
+// The gradient's orientation in [0, π) (unsigned), within 0.3° of atan2 at a fraction of its
+// cost (a polynomial for atan on [0, 1], then the octant).
+double orientation(double gx, double gy) {
+  const double ax = std::abs(gx), ay = std::abs(gy);
+  const double a = std::min(ax, ay) / std::max(ax, ay), s = a * a;
+  double angle = ((-0.0464964749 * s + 0.15931422) * s - 0.327622764) * s * a + a;
+  if (ay > ax) angle = M_PI / 2 - angle;
+  if ((gx < 0) != (gy < 0)) angle = M_PI - angle;  // the second (or fourth) quadrant
+  return angle >= M_PI ? 0.0 : angle;
+}
+
 Eigen::VectorXf cropFeatures(const cv::Mat& crop) {
   Eigen::VectorXf f(kFeatureCount);
   // Gray levels at a quarter of the resolution, zero mean and unit spread (light and skin).
@@ -73,11 +84,9 @@ Eigen::VectorXf cropFeatures(const cv::Mat& crop) {
     for (int x = 1; x + 1 < kCropWidth; ++x) {
       const double gx = crop.at<std::uint8_t>(y, x + 1) - crop.at<std::uint8_t>(y, x - 1);
       const double gy = crop.at<std::uint8_t>(y + 1, x) - crop.at<std::uint8_t>(y - 1, x);
-      const double magnitude = std::hypot(gx, gy);
+      const double magnitude = std::sqrt(gx * gx + gy * gy);
       if (magnitude == 0) continue;
-      double angle = std::atan2(gy, gx);
-      if (angle < 0) angle += M_PI;
-      const double position = angle / M_PI * kBins - 0.5;  // bin centres at (b + 0.5)·180°/kBins
+      const double position = orientation(gx, gy) / M_PI * kBins - 0.5;  // bin centres at (b + 0.5)·180°/kBins
       const int b0 = static_cast<int>(std::floor(position));
       const double t = position - b0;
       const int cell = ((y / kCell) * kCellsX + (x / kCell)) * kBins;
@@ -117,23 +126,21 @@ Eigen::VectorXf eyelidFeatures(const cv::Mat& gray, const Eigen::Matrix<double, 
 
 std::optional<double> EyelidModel::opening(const cv::Mat& gray, const Eigen::Matrix<double, 2, 6>& eye,
                                            bool leftEye) const {
-  // The mean over the crop at the corners and four crops with both corners moved by
-  // kTestShift eye widths (up, down, in, out): it halves the reading's frame-to-frame noise.
+  // The mean over the crop at the corners and two with both corners moved up and down by
+  // kTestShift eye widths: the reading's frame-to-frame noise falls (eyeBlink's correlation
+  // with MediaPipe on cap12: one crop 0.65, three 0.71, five 0.72), at ~12 µs a crop.
   constexpr double kTestShift = 0.04;
   const Eigen::Vector2d along = (eye.col(3) - eye.col(0)) * kTestShift;
   const Eigen::Vector2d across(-along.y(), along.x());
   double sum = 0;
-  int count = 0;
-  for (const Eigen::Vector2d& shift :
-       {Eigen::Vector2d::Zero().eval(), along, Eigen::Vector2d(-along), across, Eigen::Vector2d(-across)}) {
+  for (const double side : {0.0, 1.0, -1.0}) {
     Eigen::Matrix<double, 2, 6> moved = eye;
-    moved.colwise() += shift;
+    moved.colwise() += side * across;
     const Eigen::VectorXf f = eyelidFeatures(gray, moved, leftEye);
     if (f.size() != weights.size()) return std::nullopt;
     sum += weights.dot(f) + bias;
-    ++count;
   }
-  return std::max(0.0, sum / count);
+  return std::max(0.0, sum / 3);
 }
 
 void EyelidModel::save(const std::filesystem::path& file) const {

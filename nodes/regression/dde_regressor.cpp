@@ -150,14 +150,12 @@ std::vector<tracking::ShapeVector> DdeModel::guesses(const tracking::ShapeVector
   if (shapes.empty()) return {previous};
   count = std::clamp(count, 1, static_cast<int>(shapes.size()));
   const double scale = faceScale(camera, previous);
-  auto distances = [&](const Eigen::Matrix2Xd& shape) {
-    const Eigen::Matrix2Xf query = normalisedShape(shape, scale).cast<float>();
-    std::vector<float> d(shapes.size());
-    for (std::size_t i = 0; i < shapes.size(); ++i) d[i] = (shapes[i].shape - query).squaredNorm();
-    return d;
-  };
-  const std::vector<float> distance =
-      distances(shapeLandmarks(user, camera, previous, user.bindings(previous.expression, previous.pose, camera)));
+  if (shapeColumns_.cols() != static_cast<Eigen::Index>(shapes.size()))
+    throw std::logic_error("DdeModel::guesses: indexShapes() was not called after the shapes changed");
+  const Eigen::Matrix2Xf query = normalisedShape(
+      shapeLandmarks(user, camera, previous, user.bindings(previous.expression, previous.pose, camera)), scale).cast<float>();
+  const Eigen::VectorXf distance =
+      (shapeColumns_.colwise() - query.reshaped()).colwise().squaredNorm().transpose();
   std::vector<std::size_t> order(shapes.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::partial_sort(order.begin(), order.begin() + std::max(count - 1, 0), order.end(),
@@ -175,6 +173,11 @@ std::vector<tracking::ShapeVector> DdeModel::guesses(const tracking::ShapeVector
     result.push_back(std::move(guess));
   }
   return result;
+}
+
+void DdeModel::indexShapes() {
+  shapeColumns_.resize(2 * kLandmarks, static_cast<Eigen::Index>(shapes.size()));
+  for (std::size_t i = 0; i < shapes.size(); ++i) shapeColumns_.col(static_cast<Eigen::Index>(i)) = shapes[i].shape.reshaped();
 }
 
 DdeModel::Result DdeModel::regress(const cv::Mat& gray, const tracking::ShapeVector& previous,
@@ -255,6 +258,7 @@ DdeModel DdeModel::load(const std::filesystem::path& file, const face::FaceModel
     readFloats(s.displacement.data(), 2 * kLandmarks, "training displacements");
     readFloats(s.shape.data(), 2 * kLandmarks, "training shape");
   }
+  result.indexShapes();
   result.regressor = BoostedRegressor::load(in);
   if (result.regressor.targetDimension != ShapeLayout::kSize || result.regressor.anchorCount != kLandmarks)
     in.fail("the regressor is not a DDE shape-vector regressor");

@@ -128,6 +128,13 @@ class DdeModel {
   // Throws BinaryFileError naming the file when it is missing, corrupt, of another version or
   // made for a face model with another identity count (`model`, when given).
   static DdeModel load(const std::filesystem::path& file, const face::FaceModel* model = nullptr);
+
+  // Gathers the training shapes' 2D shapes into one matrix for guesses(); call after filling
+  // `shapes` (load() does).
+  void indexShapes();
+
+ private:
+  Eigen::MatrixXf shapeColumns_;  // 136 x shapes.size(): TrainingShape::shape, one per column
 };
 
 // The face's pixels per centimetre, s = f / t_z.

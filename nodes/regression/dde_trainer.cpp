@@ -178,6 +178,7 @@ DdeModel DdeTrainer::train(const fitting::FitCache& fits, const std::vector<cv::
     stored.shape = ((points.colwise() - points.rowwise().mean()) / scale).cast<float>();
     model.shapes.push_back(std::move(stored));
   }
+  model.indexShapes();
 
   BoostedRegressor partial = resumableStages<DdeModel>(checkpoint, fingerprint, "fit cache");
 

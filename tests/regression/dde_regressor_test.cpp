@@ -223,6 +223,7 @@ TEST(DdeRegressor, RuntimeRegressionStartsFromThePreviousFrame) {
   model.scales = std::make_shared<TargetScales>(TargetScales::measure(testModel(), 1.0));
   for (const auto& face : faces.cache.faces)
     model.shapes.push_back({face.expression.cast<float>(), Eigen::Matrix2Xf::Zero(2, 68), Eigen::Matrix2Xf::Zero(2, 68)});
+  model.indexShapes();
   const auto& face = faces.cache.faces.front();
   const tracking::ShapeVector previous{face.expression, {face.rotation, face.translation}, face.displacement.transpose()};
   auto user = std::make_shared<face::LandmarkEvaluator>(testModel(), face.identity);
