@@ -62,7 +62,7 @@ double orientation(double gx, double gy) {
 
 Eigen::VectorXf cropFeatures(const cv::Mat& crop) {
   Eigen::VectorXf f(kFeatureCount);
-  // Gray levels at a quarter of the resolution, zero mean and unit spread (light and skin).
+  // Gray levels at half the resolution, zero mean and unit spread (light and skin).
   cv::Mat thumb;
   cv::resize(crop, thumb, cv::Size(kThumbW, kThumbH), 0, 0, cv::INTER_AREA);
   double mean = 0, square = 0;
@@ -128,7 +128,7 @@ std::optional<double> EyelidModel::opening(const cv::Mat& gray, const Eigen::Mat
                                            bool leftEye) const {
   // The mean over the crop at the corners and two with both corners moved up and down by
   // kTestShift eye widths: the reading's frame-to-frame noise falls (eyeBlink's correlation
-  // with MediaPipe on cap12: one crop 0.65, three 0.71, five 0.72), at ~12 µs a crop.
+  // with MediaPipe on cap12: one crop 0.65, three 0.71, five 0.72), at ~7 µs a crop.
   constexpr double kTestShift = 0.04;
   const Eigen::Vector2d along = (eye.col(3) - eye.col(0)) * kTestShift;
   const Eigen::Vector2d across(-along.y(), along.x());

@@ -5,7 +5,7 @@
 //
 // Method. The crop is 1.5 x 1 eye widths about the corner midpoint, kLidPixels px per eye
 // width, turned so the outer corner is on the left for both eyes (the right eye is mirrored).
-// Its features are the standardised gray levels at a quarter of that resolution and a
+// Its features are the standardised gray levels at half that resolution and a
 // histogram of gradient orientations per 6 x 6 px cell; a ridge regression from them gives the
 // opening, in the unit of EyeObservation::opening (the mean distance of the two lid-point
 // pairs over the corner distance, as the iBUG labels place them). It is trained on both eyes

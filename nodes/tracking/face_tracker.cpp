@@ -23,14 +23,10 @@ cv::Rect2d boxOf(const Eigen::Matrix2Xd& points) {
   return {low.x(), low.y(), high.x() - low.x(), high.y() - low.y()};
 }
 
-// The q-quantile (0..1) of the values, which must not be empty.
-double quantile(std::deque<double> values, double q) {
-  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(values.size() - 1) + 0.5);
-  std::nth_element(values.begin(), values.begin() + k, values.end());
-  return values[k];
+double median(std::deque<double> values) {
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
 }
-
-double median(const std::deque<double>& values) { return quantile(values, 0.5); }
 
 fitting::ShapeFit toShapeFit(const ShapeVector& shape, const face::LandmarkBindings& bindings) {
   fitting::ShapeFit fit;

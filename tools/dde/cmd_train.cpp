@@ -236,6 +236,7 @@ int trainEyelids(const cli::ArgParser& parser) {
   // Validation: the labelled corners, and corners jittered as in training (the tracker's).
   for (const int jitters : {1, 2}) {
     auto held = eyelidSamples(validation, jitters, config.jitterSigma, config.seed + 1, "validation");
+    // Two crops per eye, the first at the labelled corners: keep only the jittered one.
     if (jitters == 2) std::erase_if(held, [i = 0](const auto&) mutable { return i++ % 2 == 0; });
     if (held.empty()) continue;
     double error = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, closed = 0;
@@ -273,7 +274,7 @@ int runTrain(const std::vector<std::string>& args) {
   parser.option("faces", "DIR", "labelled faces, landmarks2d and eyelids (default: $DDE_DATA_DIR/faces)");
   parser.option("fits", "CACHE", "fit cache of the train split, dde only (from `dde fit`)", "build/train.ddefit");
   parser.option("face-model", "FILE", "face model, dde only (default: the one `dde model build` wrote)", "");
-  parser.option("synthesis-sheet", "PNG", "dde with synthesis: write a contact sheet of photos and their copies");
+  parser.option("synthesis-sheet", "IMAGE", "dde with synthesis: write a contact sheet of photos beside their copies (.png or .jpg)");
   parser.option("threads", "N", "worker threads (overrides regressor.threads)");
   if (auto status = parser.parse(args)) return *status;
   const std::string kind = regression::TrainingConfigReader(parser.get("config")).modelKind();
