@@ -1,7 +1,8 @@
 # Training configuration of the default DDE regressor (models/dde.bin): the boosted regressor
 # of Cao et al. 2012 on the DDE shape vector P = (e, R, t, D) (paper §4.1, §6), trained by
 #   build/dde fit --images $DDE_DATA_DIR/faces --split train --out build/train.ddefit   (~7 min)
-#   build/dde train --config models/dde.yaml --fits build/train.ddefit --out models/dde.bin  (~20 min)
+#   build/dde train --config models/dde.yaml --fits build/train.ddefit --out models/dde.bin \
+#       --synthesis-sheet docs/images/expression_synthesis.jpg                          (~15 min)
 # on the train split only (never the validation split), photos and mirrors as fitted.
 model: dde
 regressor:
