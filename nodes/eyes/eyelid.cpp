@@ -124,6 +124,10 @@ Eigen::VectorXf eyelidFeatures(const cv::Mat& gray, const Eigen::Matrix<double, 
   return cropFeatures(crop);
 }
 
+double EyelidModel::predict(const Eigen::VectorXf& features) const {
+  return std::max(0.0, static_cast<double>(weights.dot(features) + bias));
+}
+
 std::optional<double> EyelidModel::opening(const cv::Mat& gray, const Eigen::Matrix<double, 2, 6>& eye,
                                            bool leftEye) const {
   // The mean over the crop at the corners and two with both corners moved up and down by

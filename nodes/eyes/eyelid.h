@@ -43,6 +43,8 @@ struct EyelidModel {
   float bias = 0;
   std::uint64_t trainingFingerprint = 0;
 
+  // The opening of one crop's features (eyelidFeatures), clamped at 0.
+  double predict(const Eigen::VectorXf& features) const;
   // The eye's opening (the mean over three crops, shifted across the eye), or none where
   // eyelidFeatures gives none.
   std::optional<double> opening(const cv::Mat& gray, const Eigen::Matrix<double, 2, 6>& eye, bool leftEye) const;

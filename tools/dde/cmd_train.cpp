@@ -28,6 +28,7 @@
 #include "nodes/regression/landmark_trainer_2d.h"
 #include "nodes/regression/training_config_reader.h"
 #include "tools/dde/args.h"
+#include "tools/dde/reference_compare.h"
 #include "tools/dde/command.h"
 
 namespace {
@@ -239,16 +240,17 @@ int trainEyelids(const cli::ArgParser& parser) {
     // Two crops per eye, the first at the labelled corners: keep only the jittered one.
     if (jitters == 2) std::erase_if(held, [i = 0](const auto&) mutable { return i++ % 2 == 0; });
     if (held.empty()) continue;
-    double error = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, closed = 0;
+    std::vector<double> predicted, labelled;
+    double error = 0, closed = 0;
     int closedCount = 0;
     for (const auto& s : held) {
-      const double p = std::max(0.0, static_cast<double>(model.weights.dot(s.features) + model.bias));
-      error += std::abs(p - s.opening);
-      sx += p, sy += s.opening, sxx += p * p, syy += s.opening * s.opening, sxy += p * s.opening;
-      if (s.opening < 0.1) closed += p, ++closedCount;
+      predicted.push_back(model.predict(s.features));
+      labelled.push_back(s.opening);
+      error += std::abs(predicted.back() - s.opening);
+      if (s.opening < 0.1) closed += predicted.back(), ++closedCount;
     }
     const double n = static_cast<double>(held.size());
-    const double corr = (sxy / n - sx * sy / n / n) / std::sqrt((sxx / n - sx * sx / n / n) * (syy / n - sy * sy / n / n));
+    const double corr = compare::correlation(predicted, labelled);
     std::printf("validation (%s corners): %zu eyes, opening mean |error| %.3f, correlation %.3f; "
                 "%d eyes nearly closed (< 0.1): predicted %.3f on average\n",
                 jitters == 1 ? "labelled" : "jittered", held.size(), error / n, corr, closedCount,
