@@ -18,6 +18,7 @@ regressor:
   threads: 2
 targets:
   displacement_weight: 0.3  # w_D (dde_regressor.h): with 1 the pose was never learnt and tracking drifted
+  expression_weight: 1       # w_E: 3 put e in every stage's basis but made it noisier on the clips (models/expressions.md)
 pairs:                    # guess-truth pairs per fitted face: the paper's five classes, twice its counts
   rotation: 10            # (measured 4.94% vs 5.05% for the paper's 5/5/15/5/5)
   translation: 10

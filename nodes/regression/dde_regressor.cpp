@@ -50,7 +50,7 @@ tracking::ShapeVector decodeShape(const Eigen::VectorXd& target) {
   return shape;
 }
 
-TargetScales TargetScales::measure(const face::FaceModel& model, double displacementWeight) {
+TargetScales TargetScales::measure(const face::FaceModel& model, double displacementWeight, double expressionWeight) {
   const face::LandmarkEvaluator mean(model);
   const face::RigidPose frontal;
   const face::LandmarkBindings bindings = mean.bindings({}, frontal, face::Camera{});
@@ -66,7 +66,7 @@ TargetScales TargetScales::measure(const face::FaceModel& model, double displace
     const double rms = std::sqrt((mean.modelPoints(e, bindings) - neutral).colwise().squaredNorm().mean());
     // Shapes no landmark sees (eyeLook*) would get a zero unit; 0.05 cm keeps their
     // (always-zero) targets finite without letting them dominate.
-    scales.expression(j) = std::max(rms, 0.05);
+    scales.expression(j) = expressionWeight * std::max(rms, 0.05);
   }
   return scales;
 }

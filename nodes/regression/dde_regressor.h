@@ -9,7 +9,8 @@
 // Target scaling (algorithm-notes: "the parts have different units"). The ferns store and
 // the trainer compares increments in one unit for every part — centimetres of landmark
 // motion at the face (pixels / s, with s = f / t_z the face's pixels per centimetre):
-//   e_j : × a_j, the RMS landmark motion of expression j at full weight on the mean face;
+//   e_j : × a_j, the RMS landmark motion of expression j at full weight on the mean face,
+//         then × w_E (targets.expression_weight);
 //   ω   : × r, the RMS distance of the landmarks from the model origin (the rotation centre);
 //   t_x, t_y : cm as they are (1 cm moves every landmark by s px = 1 cm at the face);
 //   t_z : × r / t_z (a relative depth change scales the face about its centre);
@@ -55,11 +56,11 @@ tracking::ShapeVector decodeShape(const Eigen::VectorXd& target);
 
 // The per-part units of the header comment, measured on the face model.
 struct TargetScales {
-  Eigen::VectorXd expression;  // a_j, cm per unit weight (floored so no column is zero)
+  Eigen::VectorXd expression;  // w_E·a_j, cm per unit weight (a_j floored so no column is zero)
   double radius = 8.0;         // r, cm
   double displacementWeight = 1.0;  // w_D: the displacements' share of the ferns' unit
 
-  static TargetScales measure(const face::FaceModel& model, double displacementWeight);
+  static TargetScales measure(const face::FaceModel& model, double displacementWeight, double expressionWeight = 1.0);
 };
 
 // The 2D landmarks S = Π(R·(B(u)e)[v_k] + t) + D of a shape vector.

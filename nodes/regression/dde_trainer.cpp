@@ -45,6 +45,7 @@ std::uint64_t DdeTrainingConfig::fingerprint() const {
        << expressionPairs << ' ' << identityPairs << ' ' << cameraPairs << ' ' << rotationSigma << ' '
        << translationSigma << ' ' << depthSigma << ' ' << focalSigma << ' ' << maxFaces << ' ' << regressor.stages << ' '
        << displacementWeight << ' ' << synthesizedExpressions << ' ' << synthesisSeed << ' ' << synthesizeSmiles << ' ' << synthesizeBrows;
+  if (expressionWeight != 1.0) text << " e" << expressionWeight;  // older models' fingerprints stay
   return fnv1a64(text.str());
 }
 
@@ -57,8 +58,9 @@ DdeTrainingConfig loadDdeTrainingConfig(const std::filesystem::path& file) {
   DdeTrainingConfig config;
   reader.readRegressor(root["regressor"], config.regressor);
   const auto targets = root["targets"];
-  reader.onlyKeys(targets, "targets", {"displacement_weight"});
+  reader.onlyKeys(targets, "targets", {"displacement_weight", "expression_weight"});
   reader.read(targets, "targets", "displacement_weight", config.displacementWeight, 1e-3, 1);
+  reader.read(targets, "targets", "expression_weight", config.expressionWeight, 1e-3, 100);
   const auto pairs = root["pairs"];
   reader.onlyKeys(pairs, "pairs", {"rotation", "translation", "expression", "identity", "camera", "rotation_sigma",
                                    "translation_sigma", "depth_sigma", "focal_sigma", "max_faces"});
@@ -167,7 +169,7 @@ DdeModel DdeTrainer::train(const fitting::FitCache& fits, const std::vector<cv::
   model.trainingFingerprint = fingerprint;
   model.defaultGuesses = config_.runtimeGuesses;
   model.identityCount = model_->identityCount();
-  model.scales = std::make_shared<TargetScales>(TargetScales::measure(*model_, config_.displacementWeight));
+  model.scales = std::make_shared<TargetScales>(TargetScales::measure(*model_, config_.displacementWeight, config_.expressionWeight));
   for (const auto& face : fits.faces) {
     const tracking::ShapeVector shape = fittedShape(face);
     const double scale = faceScale(fittedCamera(face), shape);

@@ -47,6 +47,7 @@ struct DdeTrainingConfig {
   // Stages after regressor.stages that learn displacements only (see the header comment).
   int displacementStages = 0;
   double displacementWeight = 1.0;  // w_D of the target scaling (dde_regressor.h)
+  double expressionWeight = 1.0;    // w_E of the target scaling
   int runtimeGuesses = 10;         // K of §4.2
   // Expression transfer (nodes/fitting/expression_synthesis.h): copies of each fitted face with
   // a random smile and/or brows, added to the training faces by `dde train`.

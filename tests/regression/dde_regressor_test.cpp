@@ -105,6 +105,10 @@ TEST(DdeRegressor, TargetUnitsAreCentimetresOfLandmarkMotion) {
   EXPECT_GT(jaw, 0.2);
   EXPECT_LT(jaw, 3.0);
   EXPECT_GE(scales->expression.minCoeff(), 0.05);
+  // w_E multiplies every expression unit and nothing else.
+  const TargetScales weighted = TargetScales::measure(model, 0.3, 3.0);
+  EXPECT_TRUE(weighted.expression.isApprox(3.0 * scales->expression));
+  EXPECT_EQ(weighted.radius, scales->radius);
 
   auto user = std::make_shared<face::LandmarkEvaluator>(model, Eigen::VectorXd::Zero(model.identityCount()));
   tracking::ShapeVector shape;
@@ -247,6 +251,12 @@ TEST(DdeRegressor, ConfigurationErrorsNameTheFileAndTheKey) {
   }
   std::ofstream(file) << "model: landmarks2d\n";
   EXPECT_THROW(loadDdeTrainingConfig(file), std::runtime_error);
+  std::ofstream(file) << "model: dde\ntargets:\n  expression_weight: 0\n";
+  EXPECT_THROW(loadDdeTrainingConfig(file), std::runtime_error);
+  std::ofstream(file) << "model: dde\ntargets:\n  expression_weight: 3\n";
+  const DdeTrainingConfig weighted = loadDdeTrainingConfig(file);
+  EXPECT_EQ(weighted.expressionWeight, 3.0);
+  EXPECT_NE(weighted.fingerprint(), DdeTrainingConfig{}.fingerprint());  // a checkpoint of w_E = 1 is not resumed
   std::filesystem::remove(file);
 }
 
