@@ -3,6 +3,7 @@
 //
 //   # graphs/example.yaml
 //   max_in_flight: 4              # frames on the main path at once (default 4)
+//   feedback_delay: 0             # back edges: 0 the latest value; N > 0 the value of frame t-N
 //   nodes:
 //     - {name: source, type: Counter, params: {count: 100, rate: 200}}
 //     - {name: work, type: Sleep, concurrency: 2, params: {delay_ms: 2}}
@@ -12,6 +13,11 @@
 //   edges:
 //     - source.OUT -> work.IN
 //     - back: learn.OUT -> work.FEEDBACK    # latest value, never blocks
+//
+// `feedback_delay: N` (N >= 1) makes a run repeatable byte for byte: at frame t every back edge
+// delivers the last value its producer emitted while processing frames up to t-N, waiting for
+// the producer to get there, and async nodes drop no input. For video files; a live camera
+// keeps the default 0 (the latest value, never waiting), so tracking never waits for a learner.
 //
 // A node entry has `name` (snake_case) and either `type` (a registered node type) or
 // `include` (a subgraph file, relative to the including file). Node entries may also set
@@ -75,6 +81,7 @@ struct GraphSpec {
   // 4: one frame per stage of the tracking pipeline in architecture.md (capture, detect,
   // regress, postprocess); graphs with wide parallel stages raise it.
   int maxInFlight = 4;
+  int feedbackDelay = 0;  // frames; 0: back edges deliver the latest value (see the header)
   std::vector<NodeSpec> nodes;
   std::vector<EdgeSpec> edges;
 

@@ -152,7 +152,7 @@ class GraphLoader {
     }
     includeStack_.push_back(fileName);
     std::map<std::string, ScopeEntry> scope;
-    const std::vector<std::string> topKeys{"nodes", "edges", "max_in_flight", "inputs", "outputs"};
+    const std::vector<std::string> topKeys{"nodes", "edges", "max_in_flight", "feedback_delay", "inputs", "outputs"};
     for (auto it = root.begin(); it != root.end(); ++it) {
       const auto text = keyText(fileName, it->first);
       if (!text) continue;
@@ -168,6 +168,14 @@ class GraphLoader {
         error(at(fileName, limit), "max_in_flight must be a positive integer");
       else if (topLevel)
         result_.graph.maxInFlight = static_cast<int>(std::get<std::int64_t>(*value));
+    }
+    if (const YAML::Node delay = root["feedback_delay"]) {
+      std::string expected;
+      auto value = delay.IsScalar() ? parseParamValue(delay.Scalar(), ParamType::Int, &expected) : std::nullopt;
+      if (!value || std::get<std::int64_t>(*value) < 0 || std::get<std::int64_t>(*value) > 100000)
+        error(at(fileName, delay), "feedback_delay must be an integer in [0, 100000] (frames; 0: the latest value)");
+      else if (topLevel)
+        result_.graph.feedbackDelay = static_cast<int>(std::get<std::int64_t>(*value));
     }
     const YAML::Node nodes = root["nodes"];
     if (!nodes) error(at(fileName, root), "graph has no 'nodes:' list");
@@ -482,8 +490,23 @@ class GraphLoader {
     const SourceLocation where{"--set " + text, 0, 0};
     const auto eq = text.find('=');
     const auto dot = eq == std::string::npos ? std::string::npos : text.rfind('.', eq);
+    if (eq != std::string::npos && dot == std::string::npos) {
+      // A graph-level key: max_in_flight=N or feedback_delay=N.
+      const std::string key = text.substr(0, eq);
+      const auto value = parseParamValue(text.substr(eq + 1), ParamType::Int, nullptr);
+      const auto number = value ? std::get<std::int64_t>(*value) : -1;
+      if (key == "max_in_flight" && number >= 1 && number <= 100000)
+        result_.graph.maxInFlight = static_cast<int>(number);
+      else if (key == "feedback_delay" && number >= 0 && number <= 100000)
+        result_.graph.feedbackDelay = static_cast<int>(number);
+      else if (key == "max_in_flight" || key == "feedback_delay")
+        error(where, key + " expects an integer in [" + (key == "max_in_flight" ? "1" : "0") + ", 100000]");
+      else
+        error(where, "expected NODE.PARAM=VALUE, max_in_flight=N or feedback_delay=N");
+      return;
+    }
     if (eq == std::string::npos || dot == std::string::npos || dot == 0 || dot + 1 == eq) {
-      error(where, "expected NODE.PARAM=VALUE");
+      error(where, "expected NODE.PARAM=VALUE, max_in_flight=N or feedback_delay=N");
       return;
     }
     pendingParams_.push_back({text.substr(0, dot), text.substr(dot + 1, eq - dot - 1), text.substr(eq + 1), false, where, where});

@@ -12,6 +12,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <thread>
 
@@ -156,6 +157,19 @@ class GraphRunner::Impl {
     bool back = false;
     int offset = 0;                 // main path: index in the (joined) frame's packets
     Overwrite* latest = nullptr;    // back edge: the producer's latest value
+    int producer = -1, port = -1;   // back edge: where it comes from (feedback_delay > 0)
+    int reader = -1;                // back edge: this slot's index among the port's readers
+  };
+
+  // With feedback_delay > 0, a producer of back edges keeps what it emitted by frame and how
+  // far it has got: every frame below `handled` is done.
+  struct FeedbackHistory {
+    std::mutex mutex;
+    std::condition_variable advanced;
+    std::uint64_t handled = 0;
+    std::set<std::uint64_t> doneAhead;                       // frames done above `handled`
+    std::vector<std::map<std::uint64_t, Packet>> emitted;     // per output port: frame -> value
+    std::vector<std::vector<std::uint64_t>> lastRead;         // per output port and reader: frame read
   };
 
   struct RuntimeNode {
@@ -168,6 +182,7 @@ class GraphRunner::Impl {
     bool observed = false;
     std::mutex observerMutex;
     std::vector<Overwrite*> backOutputs;  // per output port: the overwrite_node its back edges read
+    std::unique_ptr<FeedbackHistory> feedback;  // feedback_delay > 0 and the node feeds back edges
     bool terminal = false;
     flow::receiver<Frame>* entry = nullptr;
     flow::sender<Frame>* exit = nullptr;
@@ -250,6 +265,19 @@ class GraphRunner::Impl {
           nodes_[edge.fromNode].backOutputs[edge.fromPort] = overwrites[key];
         }
         slot.latest = overwrites[key];
+        if (graph_.feedbackDelay > 0) {
+          RuntimeNode& producer = nodes_[edge.fromNode];
+          if (!producer.feedback) {
+            producer.feedback = std::make_unique<FeedbackHistory>();
+            producer.feedback->emitted.resize(producer.contract->outputs().size());
+            producer.feedback->lastRead.resize(producer.contract->outputs().size());
+          }
+          slot.producer = edge.fromNode;
+          slot.port = edge.fromPort;
+          auto& readers = producer.feedback->lastRead[edge.fromPort];
+          slot.reader = static_cast<int>(readers.size());
+          readers.push_back(0);
+        }
         continue;
       }
       auto& producers = consumer.producers;
@@ -304,7 +332,9 @@ class GraphRunner::Impl {
     const bool parallel = node.spec->concurrency != 1;
     flow::receiver<Frame>* body = nullptr;
     if (node.spec->async) {
-      auto& async = own<AsyncNode>(*flowGraph_, flow::unlimited,
+      // Serial: the sequencer in front hands frames over in order, and they must reach the
+      // queue in that order (with unlimited concurrency two frames were seen swapped).
+      auto& async = own<AsyncNode>(*flowGraph_, flow::serial,
                                    [this, &node](const Frame& frame, AsyncNode::gateway_type&) {
                                      const TaskBody body;
                                      enqueue(node, frame);
@@ -394,7 +424,7 @@ class GraphRunner::Impl {
       lastSourceTimestamp_ = frame.timestamp;
       for (auto& packet : frame.packets)
         if (!packet.empty()) packet = packet.at(frame.timestamp);
-      finishOutputs(node, frame.packets);
+      finishOutputs(node, frame.packets, frame.seq);
       frame.token = std::make_shared<FrameToken>(terminalCount_);
       ++nextSeq_;
       return frame;
@@ -409,7 +439,9 @@ class GraphRunner::Impl {
     for (std::size_t p = 0; p < node.inputs.size(); ++p) {
       const InputSlot& slot = node.inputs[p];
       if (!slot.connected) continue;
-      if (slot.back) {
+      if (slot.back && graph_.feedbackDelay > 0) {
+        inputs[p] = delayedFeedback(slot, frame.seq);
+      } else if (slot.back) {
         Packet latest;
         if (slot.latest->try_get(latest)) inputs[p] = latest;
       } else {
@@ -429,7 +461,10 @@ class GraphRunner::Impl {
   void processOne(RuntimeNode& node, const Frame& frame, std::vector<Packet>& outputs) {
     bool anyMainInput = false;
     std::vector<Packet> inputs = gatherInputs(node, frame, anyMainInput);
-    if (!anyMainInput || abandoned(frame)) return;
+    if (!anyMainInput || abandoned(frame)) {
+      finishOutputs(node, {}, frame.seq);
+      return;
+    }
     ProcessContext context(*node.contract, node.spec->name, frame.timestamp, inputs, outputs);
     guard(node, "process", [&] {
       const auto begin = Clock::now();
@@ -437,15 +472,56 @@ class GraphRunner::Impl {
       node.latency.record(static_cast<std::uint64_t>((Clock::now() - begin).count()));
       node.calls.fetch_add(1, std::memory_order_relaxed);
     }, frame.seq);
-    finishOutputs(node, outputs);
+    finishOutputs(node, outputs, frame.seq);
   }
 
-  void finishOutputs(RuntimeNode& node, const std::vector<Packet>& outputs) {
+  // Hands a node's outputs for frame SEQ to its back edges; called once for every frame the
+  // node handles, with or without outputs.
+  void finishOutputs(RuntimeNode& node, const std::vector<Packet>& outputs, std::uint64_t seq) {
     for (std::size_t p = 0; p < outputs.size(); ++p) {
       if (outputs[p].empty()) continue;
       node.packetsOut.fetch_add(1, std::memory_order_relaxed);
       if (node.backOutputs[p]) node.backOutputs[p]->try_put(outputs[p]);
     }
+    if (!node.feedback) return;
+    FeedbackHistory& history = *node.feedback;
+    {
+      std::lock_guard lock(history.mutex);
+      for (std::size_t p = 0; p < outputs.size(); ++p)
+        if (node.backOutputs[p] && !outputs[p].empty()) history.emitted[p][seq] = outputs[p];
+      history.doneAhead.insert(seq);
+      while (!history.doneAhead.empty() && *history.doneAhead.begin() == history.handled) {
+        history.doneAhead.erase(history.doneAhead.begin());
+        ++history.handled;
+      }
+    }
+    history.advanced.notify_all();
+  }
+
+  // feedback_delay N > 0: the last value the slot's producer emitted for a frame up to SEQ - N,
+  // once the producer has handled every frame up to there (a failed or stopped run stops waiting).
+  Packet delayedFeedback(const InputSlot& slot, std::uint64_t seq) {
+    const auto delay = static_cast<std::uint64_t>(graph_.feedbackDelay);
+    if (seq < delay) return {};
+    const std::uint64_t target = seq - delay;
+    FeedbackHistory& history = *nodes_[slot.producer].feedback;
+    std::unique_lock lock(history.mutex);
+    while (history.handled <= target && !stop_.load() && !failed_.load())
+      history.advanced.wait_for(lock, std::chrono::milliseconds(20));
+    auto& emitted = history.emitted[slot.port];
+    const auto after = emitted.upper_bound(target);
+    Packet value = after == emitted.begin() ? Packet{} : std::prev(after)->second;
+    // Forget what no reader can ask for again: reads of frames still in flight reach back at
+    // most max_in_flight frames before the oldest frame read last.
+    auto& lastRead = history.lastRead[slot.port];
+    lastRead[slot.reader] = target;
+    const std::uint64_t oldest = *std::min_element(lastRead.begin(), lastRead.end());
+    const auto margin = static_cast<std::uint64_t>(graph_.maxInFlight);
+    if (oldest > margin) {
+      auto keep = emitted.upper_bound(oldest - margin);
+      if (keep != emitted.begin()) emitted.erase(emitted.begin(), std::prev(keep));
+    }
+    return value;
   }
 
   Frame runNode(RuntimeNode& node, const Frame& frame) {
@@ -467,11 +543,14 @@ class GraphRunner::Impl {
   void enqueue(RuntimeNode& node, const Frame& frame) {
     // A frame with nothing for the node would be skipped anyway; queued, it could push out
     // one that has something (a tracker's rare keyframes among empty frames).
-    if (!hasMainInput(node, frame)) return;
+    // With feedback_delay, every frame goes through the queue, none is dropped: readers of the
+    // node's back edges wait for it to have handled each frame in turn.
+    const bool repeatable = graph_.feedbackDelay > 0;
+    if (!repeatable && !hasMainInput(node, frame)) return;
     Frame copy = frame;
     copy.token.reset();  // async work never holds the main path's frame slot
     std::lock_guard lock(node.queueMutex);
-    if (static_cast<int>(node.queue.size()) >= node.spec->queueSize) {
+    if (!repeatable && static_cast<int>(node.queue.size()) >= node.spec->queueSize) {
       // Busy: drop the oldest waiting frame so the node works on fresh data.
       node.queue.pop_front();
       node.drops.fetch_add(1, std::memory_order_relaxed);
@@ -498,6 +577,11 @@ class GraphRunner::Impl {
     }
   }
 
+  static int waitingReaders(const GraphSpec& graph) {
+    if (graph.feedbackDelay == 0) return 0;
+    return static_cast<int>(std::count_if(graph.edges.begin(), graph.edges.end(), [](const EdgeSpec& e) { return e.back; }));
+  }
+
   void stopWorkers() {
     for (auto& node : nodes_) {
       if (!node.worker.joinable()) continue;
@@ -515,7 +599,8 @@ class GraphRunner::Impl {
   // Counter) holds a thread while it blocks, and must not leave a core idle.
   // oneTBB keeps its worker pool at cores - 1 unless told otherwise (and warns when an arena
   // asks for more), so lift the limit for as long as this runner lives.
-  const int threads_ = static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) + 1;
+  // With feedback_delay, each reader of a back edge may hold a thread while it waits.
+  const int threads_ = static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) + 1 + waitingReaders(graph_);
   tbb::global_control workerLimit_{tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads_)};
   tbb::task_arena arena_{threads_};
   std::optional<flow::graph> flowGraph_;  // built in run(), inside arena_; outlives owned_

@@ -184,6 +184,41 @@ TEST(Runtime, BackEdgeDeliversTheLatestValueWithoutBlocking) {
   EXPECT_GT(statsOf(result, "slow").drops, 0);
 }
 
+TEST(Runtime, FeedbackDelayDeliversExactlyTheValueOfFrameTMinusN) {
+  TempDir dir;
+  // A learner slower than the main path, 4 frames in flight: at frame t the back edge must
+  // carry what the learner made of frame t-3, whatever the timing, and no input is dropped.
+  const auto file = dir.write("g.yaml",
+                              "max_in_flight: 4\n"
+                              "feedback_delay: 3\n"
+                              "nodes:\n"
+                              "  - {name: source, type: Counter, params: {count: 60, rate: 1000}}\n"
+                              "  - {name: fb, type: TestFeedback}\n"
+                              "  - {name: slow, type: Sleep, async: true, queue: 1, params: {delay_ms: 5}}\n"
+                              "  - {name: sink, type: Count, params: {expect: 60, print: false}}\n"
+                              "edges:\n"
+                              "  - source.OUT -> fb.IN\n"
+                              "  - fb.OUT -> sink.IN\n"
+                              "  - fb.OUT -> slow.IN\n"
+                              "  - back: slow.OUT -> fb.FEEDBACK\n");
+  const GraphSpec graph = mustLoad(file);
+  GraphRunner runner(graph);
+  Recorder frames, feedback;
+  runner.observeInput("fb", "IN", frames.observer());
+  runner.observeInput("fb", "FEEDBACK", feedback.observer());
+  const RunResult result = runner.run();
+  ASSERT_TRUE(result.ok) << result.error;
+  ASSERT_EQ(frames.packets.size(), 60u);
+  ASSERT_EQ(feedback.packets.size(), 60u);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_TRUE(feedback.packets[i].empty()) << "frame " << i;
+  for (std::size_t i = 3; i < feedback.packets.size(); ++i) {
+    ASSERT_FALSE(feedback.packets[i].empty()) << "frame " << i;
+    EXPECT_EQ(feedback.packets[i].timestamp(), frames.packets[i - 3].timestamp()) << "frame " << i;
+  }
+  EXPECT_EQ(statsOf(result, "slow").drops, 0);
+  EXPECT_EQ(statsOf(result, "slow").calls, 60);
+}
+
 TEST(Runtime, SlowAsyncNodeDoesNotSlowTheMainPath) {
   TempDir dir;
   // 200 frames into a 50 ms async node: 10 s if it were in the way.

@@ -68,7 +68,7 @@ TEST(Validation, StructureMistakes) {
                               "  - src.OUT -> q.IN\n"
                               "  - src2.OUT -> q.IN\n");
   const Lines expected{
-      "g.yaml:1:1: unknown key 'nodez' (did you mean 'nodes'?); a graph has nodes, edges, max_in_flight, inputs, outputs",
+      "g.yaml:1:1: unknown key 'nodez' (did you mean 'nodes'?); a graph has nodes, edges, max_in_flight, feedback_delay, inputs, outputs",
       "g.yaml:2:16: max_in_flight must be a positive integer",
       "g.yaml:4:12: node name 'Source' must be snake_case (lower-case letters, digits, '_')",
       "g.yaml:5:32: unknown node key 'colour'",
@@ -227,12 +227,44 @@ TEST(Validation, SetOverridesAndTheirErrors) {
 
   const auto bad = loadGraph(file, {"source.cont=3", "source.count=lots", "sinc.print=true", "source", "sink.print=maybe"});
   EXPECT_EQ(errorLines(bad, dir.path()),
-            (Lines{"--set source: expected NODE.PARAM=VALUE",
+            (Lines{"--set source: expected NODE.PARAM=VALUE, max_in_flight=N or feedback_delay=N",
                    "--set source.cont=3: node 'source' (Counter) has no parameter 'cont' (did you mean 'count'?); it takes "
                    "count, rate, start",
                    "--set source.count=lots: parameter 'count' of node 'source' (Counter) expects an integer, got 'lots'",
                    "--set sinc.print=true: no node named 'sinc' (did you mean 'sink'?)",
                    "--set sink.print=maybe: parameter 'print' of node 'sink' (Count) expects true or false, got 'maybe'"}));
+}
+
+TEST(Validation, GraphLevelKeysComeFromTheFileOrFromSet) {
+  TempDir dir;
+  const auto file = dir.write("g.yaml",
+                              "max_in_flight: 3\n"
+                              "feedback_delay: 5\n"
+                              "nodes:\n"
+                              "  - {name: source, type: Counter, params: {count: 5}}\n"
+                              "  - {name: sink, type: Count}\n"
+                              "edges:\n"
+                              "  - source.OUT -> sink.IN\n");
+  const auto fromFile = loadGraph(file);
+  ASSERT_TRUE(fromFile.ok());
+  EXPECT_EQ(fromFile.graph.maxInFlight, 3);
+  EXPECT_EQ(fromFile.graph.feedbackDelay, 5);
+  const auto fromSet = loadGraph(file, {"feedback_delay=0", "max_in_flight=8"});
+  ASSERT_TRUE(fromSet.ok());
+  EXPECT_EQ(fromSet.graph.maxInFlight, 8);
+  EXPECT_EQ(fromSet.graph.feedbackDelay, 0);
+  const auto bad = loadGraph(file, {"feedback_delay=-1", "max_in_flight=0", "max_inflight=2"});
+  EXPECT_EQ(errorLines(bad, dir.path()),
+            (Lines{"--set feedback_delay=-1: feedback_delay expects an integer in [0, 100000]",
+                   "--set max_in_flight=0: max_in_flight expects an integer in [1, 100000]",
+                   "--set max_inflight=2: expected NODE.PARAM=VALUE, max_in_flight=N or feedback_delay=N"}));
+  const auto badFile = dir.write("bad.yaml",
+                                 "feedback_delay: soon\n"
+                                 "nodes:\n"
+                                 "  - {name: source, type: Counter, params: {count: 5}}\n");
+  const auto lines = errorLines(loadGraph(badFile), dir.path());
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines.front(), "bad.yaml:1:17: feedback_delay must be an integer in [0, 100000] (frames; 0: the latest value)");
 }
 
 TEST(Validation, DotShowsNodesEdgesBackEdgesAndClusters) {

@@ -25,7 +25,7 @@ int runRun(const std::vector<std::string>& args) {
                              "ends the process at once). Nodes inside an included subgraph are named\n"
                              "INCLUDE/NODE, e.g. --set stage1/work.delay_ms=2.");
   parser.positional("GRAPH", "the YAML graph file");
-  parser.option("set", "NODE.PARAM=VALUE", "override a node parameter (repeatable), e.g. --set source.count=50");
+  parser.option("set", "NODE.PARAM=VALUE", "override a node parameter (repeatable), e.g. --set source.count=50, or a graph key: max_in_flight=N, feedback_delay=N (N >= 1: a repeatable run, see graphs/README.md)");
   parser.flag("stats", "print per-node statistics (packets, drops, process time p50/p99) at the end");
   if (auto status = parser.parse(args)) return *status;
 
