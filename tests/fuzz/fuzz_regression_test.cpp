@@ -1,5 +1,5 @@
 // Replays every input the fuzzers ever crashed on (tests/fuzz/regressions/<target>/, one file
-// each, named after what it triggered) through the same target functions the fuzz programs
+// each, named after what it triggered; pts_reader holds hand-made malformed files) through the same target functions the fuzz programs
 // run, so a fixed bug stays fixed in the normal and sanitizer builds. A target fails the test
 // by throwing anything but its parser's documented error, by aborting, or (under ASan/UBSan)
 // with a sanitizer report.
@@ -29,6 +29,7 @@ std::vector<std::uint8_t> readBytes(const fs::path& file) {
 int replay(const std::string& name, int (*target)(const std::uint8_t*, std::size_t)) {
   const fs::path folder = fs::path(DDE_SOURCE_DIR) / "tests" / "fuzz" / "regressions" / name;
   int count = 0;
+  EXPECT_TRUE(fs::is_directory(folder)) << folder << " is missing: nothing to replay";
   if (!fs::is_directory(folder)) return count;
   std::vector<fs::path> files;
   for (const auto& entry : fs::directory_iterator(folder))
@@ -44,7 +45,7 @@ int replay(const std::string& name, int (*target)(const std::uint8_t*, std::size
 }
 
 TEST(FuzzRegressions, GraphLoader) { EXPECT_GE(replay("graph_loader", graphLoader), 1); }
-TEST(FuzzRegressions, PtsReader) { replay("pts_reader", ptsReader); }
+TEST(FuzzRegressions, PtsReader) { EXPECT_GE(replay("pts_reader", ptsReader), 7); }
 TEST(FuzzRegressions, FaceModel) { EXPECT_GE(replay("face_model", faceModel), 1); }
 TEST(FuzzRegressions, LandmarkModel) { EXPECT_GE(replay("landmark_model", landmarkModel), 1); }
 TEST(FuzzRegressions, PixelFormat) { EXPECT_GE(replay("pixel_format", pixelFormat), 1); }
