@@ -66,7 +66,8 @@ std::string toDot(const GraphSpec& graph) {
     const NodeContract& to = graph.nodes[edge.toNode].type->contract;
     out << "  " << quoted(graph.nodes[edge.fromNode].name) << " -> " << quoted(graph.nodes[edge.toNode].name)
         << " [label=" << quoted(from.outputs()[edge.fromPort].tag + " -> " + to.inputs()[edge.toPort].tag);
-    if (edge.back) out << ", style=dashed, constraint=false";
+    if (edge.loop) out << ", style=dotted, constraint=false";
+    else if (edge.back) out << ", style=dashed, constraint=false";
     out << "];\n";
   }
   out << "}\n";

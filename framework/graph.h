@@ -13,6 +13,12 @@
 //   edges:
 //     - source.OUT -> work.IN
 //     - back: learn.OUT -> work.FEEDBACK    # latest value, never blocks
+//     - loop: work.STATE -> work.PREVIOUS   # the value of the previous frame, waits for it
+//
+// A loop edge (MediaPipe's PreviousLoopbackCalculator) delivers at frame t the value its
+// producer emitted for frame t-1, or nothing on the first frame or when it emitted nothing then,
+// whatever the frames in flight: per-frame state passes between nodes deterministically. It
+// comes from a main-path node; async results take back edges.
 //
 // `feedback_delay: N` (N >= 1) makes a run repeatable byte for byte: at frame t every back edge
 // delivers the last value its producer emitted while processing frames up to t-N, waiting for
@@ -72,7 +78,8 @@ struct NodeSpec {
 struct EdgeSpec {
   int fromNode = -1, fromPort = -1;  // node index in GraphSpec::nodes, output port index
   int toNode = -1, toPort = -1;      // node index, input port index
-  bool back = false;
+  bool back = false;  // back: or loop: (not on the main path)
+  bool loop = false;  // loop: exactly the previous frame's value
   SourceLocation where;
 };
 
@@ -100,7 +107,7 @@ struct GraphLoadResult {
 GraphLoadResult loadGraph(const std::filesystem::path& file,
                           const std::vector<std::string>& overrides = {});
 
-// Graphviz text of a valid graph (back edges dashed, async nodes as boxes, subgraphs clustered).
+// Graphviz text of a valid graph (back edges dashed, loop edges dotted, async nodes as boxes, subgraphs clustered).
 std::string toDot(const GraphSpec& graph);
 
 }  // namespace dde

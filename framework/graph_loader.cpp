@@ -63,7 +63,7 @@ struct PendingParam {
 
 struct PendingEdge {
   PortRef from, to;
-  bool back = false;
+  bool back = false, loop = false;
   SourceLocation where, fromWhere, toWhere;  // the edge; each side's port tag
 };
 
@@ -399,21 +399,23 @@ class GraphLoader {
 
   void loadEdge(const std::string& fileName, const YAML::Node& entry, const std::map<std::string, ScopeEntry>& scope) {
     YAML::Node scalar = entry;
-    bool back = false;
+    bool back = false, loop = false;
     if (entry.IsMap()) {
-      if (entry.size() != 1 || !entry["back"]) {
-        error(at(fileName, entry), "an edge is 'a.OUT -> b.IN' or 'back: a.OUT -> b.IN'");
+      if (entry.size() != 1 || (!entry["back"] && !entry["loop"])) {
+        error(at(fileName, entry), "an edge is 'a.OUT -> b.IN', 'back: a.OUT -> b.IN' or 'loop: a.OUT -> b.IN'");
         return;
       }
-      scalar = entry["back"];
+      loop = static_cast<bool>(entry["loop"]);
+      scalar = loop ? entry["loop"] : entry["back"];
       back = true;
     }
     if (!scalar.IsScalar()) {
-      error(at(fileName, entry), "an edge is 'a.OUT -> b.IN' or 'back: a.OUT -> b.IN'");
+      error(at(fileName, entry), "an edge is 'a.OUT -> b.IN', 'back: a.OUT -> b.IN' or 'loop: a.OUT -> b.IN'");
       return;
     }
     PendingEdge edge;
     edge.back = back;
+    edge.loop = loop;
     edge.where = at(fileName, scalar, isQuoted(scalar) ? 1 : 0);
     parseEdgeText(scalar.Scalar(), edge.where, edge, scope);
   }
@@ -616,6 +618,11 @@ class GraphLoader {
                               std::string(expected->name));
         continue;
       }
+      if (graph.nodes[from].async && edge.loop) {
+        error(edge.where, "loop edge from async node '" + graph.nodes[from].name +
+                              "': a loop waits for the previous frame's value, an async node's results take a back edge");
+        continue;
+      }
       if (graph.nodes[from].async && !edge.back) {
         error(edge.where, "edge from async node '" + graph.nodes[from].name +
                               "' must be a back edge ('back: ...'): async outputs arrive at their own pace");
@@ -629,7 +636,7 @@ class GraphLoader {
       }
       producerOf[key] = edge.where;
       brokenTargets_.erase(edge.to.node + "." + edge.to.port);
-      graph.edges.push_back({from, fromPort, to, toPort, edge.back, edge.where});
+      graph.edges.push_back({from, fromPort, to, toPort, edge.back, edge.loop, edge.where});
     }
   }
 

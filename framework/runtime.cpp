@@ -155,13 +155,14 @@ class GraphRunner::Impl {
   struct InputSlot {
     bool connected = false;
     bool back = false;
+    bool loop = false;              // a loop edge: exactly the previous frame's value
     int offset = 0;                 // main path: index in the (joined) frame's packets
     Overwrite* latest = nullptr;    // back edge: the producer's latest value
     int producer = -1, port = -1;   // back edge: where it comes from (feedback_delay > 0)
     int reader = -1;                // back edge: this slot's index among the port's readers
   };
 
-  // With feedback_delay > 0, a producer of back edges keeps what it emitted by frame and how
+  // With feedback_delay > 0 or a loop edge, a producer of back edges keeps what it emitted by frame and how
   // far it has got: every frame below `handled` is done.
   struct FeedbackHistory {
     std::mutex mutex;
@@ -182,7 +183,7 @@ class GraphRunner::Impl {
     bool observed = false;
     std::mutex observerMutex;
     std::vector<Overwrite*> backOutputs;  // per output port: the overwrite_node its back edges read
-    std::unique_ptr<FeedbackHistory> feedback;  // feedback_delay > 0 and the node feeds back edges
+    std::unique_ptr<FeedbackHistory> feedback;  // the node feeds a loop edge, or back edges with feedback_delay > 0
     bool terminal = false;
     flow::receiver<Frame>* entry = nullptr;
     flow::sender<Frame>* exit = nullptr;
@@ -258,6 +259,7 @@ class GraphRunner::Impl {
       InputSlot& slot = consumer.inputs[edge.toPort];
       slot.connected = true;
       slot.back = edge.back;
+      slot.loop = edge.loop;
       if (edge.back) {
         auto key = std::make_pair(edge.fromNode, edge.fromPort);
         if (!overwrites.count(key)) {
@@ -265,7 +267,7 @@ class GraphRunner::Impl {
           nodes_[edge.fromNode].backOutputs[edge.fromPort] = overwrites[key];
         }
         slot.latest = overwrites[key];
-        if (graph_.feedbackDelay > 0) {
+        if (graph_.feedbackDelay > 0 || edge.loop) {
           RuntimeNode& producer = nodes_[edge.fromNode];
           if (!producer.feedback) {
             producer.feedback = std::make_unique<FeedbackHistory>();
@@ -439,8 +441,10 @@ class GraphRunner::Impl {
     for (std::size_t p = 0; p < node.inputs.size(); ++p) {
       const InputSlot& slot = node.inputs[p];
       if (!slot.connected) continue;
-      if (slot.back && graph_.feedbackDelay > 0) {
-        inputs[p] = delayedFeedback(slot, frame.seq);
+      if (slot.loop) {
+        inputs[p] = delayedFeedback(slot, frame.seq, 1, true);
+      } else if (slot.back && graph_.feedbackDelay > 0) {
+        inputs[p] = delayedFeedback(slot, frame.seq, static_cast<std::uint64_t>(graph_.feedbackDelay), false);
       } else if (slot.back) {
         Packet latest;
         if (slot.latest->try_get(latest)) inputs[p] = latest;
@@ -498,10 +502,10 @@ class GraphRunner::Impl {
     history.advanced.notify_all();
   }
 
-  // feedback_delay N > 0: the last value the slot's producer emitted for a frame up to SEQ - N,
-  // once the producer has handled every frame up to there (a failed or stopped run stops waiting).
-  Packet delayedFeedback(const InputSlot& slot, std::uint64_t seq) {
-    const auto delay = static_cast<std::uint64_t>(graph_.feedbackDelay);
+  // The last value the slot's producer emitted for a frame up to SEQ - DELAY (EXACT: for that
+  // frame only), once the producer has handled every frame up to there (a failed or stopped
+  // run stops waiting).
+  Packet delayedFeedback(const InputSlot& slot, std::uint64_t seq, std::uint64_t delay, bool exact) {
     if (seq < delay) return {};
     const std::uint64_t target = seq - delay;
     FeedbackHistory& history = *nodes_[slot.producer].feedback;
@@ -511,6 +515,7 @@ class GraphRunner::Impl {
     auto& emitted = history.emitted[slot.port];
     const auto after = emitted.upper_bound(target);
     Packet value = after == emitted.begin() ? Packet{} : std::prev(after)->second;
+    if (exact && (after == emitted.begin() || std::prev(after)->first != target)) value = Packet{};
     // Forget what no reader can ask for again: reads of frames still in flight reach back at
     // most max_in_flight frames before the oldest frame read last.
     auto& lastRead = history.lastRead[slot.port];
@@ -578,8 +583,9 @@ class GraphRunner::Impl {
   }
 
   static int waitingReaders(const GraphSpec& graph) {
-    if (graph.feedbackDelay == 0) return 0;
-    return static_cast<int>(std::count_if(graph.edges.begin(), graph.edges.end(), [](const EdgeSpec& e) { return e.back; }));
+    const bool delayed = graph.feedbackDelay > 0;
+    return static_cast<int>(std::count_if(graph.edges.begin(), graph.edges.end(),
+                                          [&](const EdgeSpec& e) { return e.loop || (delayed && e.back); }));
   }
 
   void stopWorkers() {
@@ -599,7 +605,7 @@ class GraphRunner::Impl {
   // Counter) holds a thread while it blocks, and must not leave a core idle.
   // oneTBB keeps its worker pool at cores - 1 unless told otherwise (and warns when an arena
   // asks for more), so lift the limit for as long as this runner lives.
-  // With feedback_delay, each reader of a back edge may hold a thread while it waits.
+  // Each reader of a loop edge, and with feedback_delay of a back edge, may hold a thread while it waits.
   const int threads_ = static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) + 1 + waitingReaders(graph_);
   tbb::global_control workerLimit_{tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads_)};
   tbb::task_arena arena_{threads_};

@@ -184,6 +184,42 @@ TEST(Runtime, BackEdgeDeliversTheLatestValueWithoutBlocking) {
   EXPECT_GT(statsOf(result, "slow").drops, 0);
 }
 
+// A loop edge carries, at frame t, exactly what its producer emitted for frame t-1: from a
+// parallel node finishing frames out of order with 8 in flight, and from a node to itself.
+TEST(Runtime, LoopEdgeDeliversThePreviousFramesValue) {
+  for (const std::string loop : {"work.OUT -> fb.FEEDBACK", "fb.OUT -> fb.FEEDBACK"}) {
+    SCOPED_TRACE(loop);
+    TempDir dir;
+    const auto file = dir.write("g.yaml",
+                                "max_in_flight: 8\n"
+                                "nodes:\n"
+                                "  - {name: source, type: Counter, params: {count: 80, rate: 1000}}\n"
+                                "  - {name: work, type: Sleep, concurrency: 4, params: {delay_ms: 1, jitter_ms: 4}}\n"
+                                "  - {name: fb, type: TestFeedback}\n"
+                                "  - {name: sink, type: Count, params: {expect: 80, print: false}}\n"
+                                "edges:\n"
+                                "  - source.OUT -> work.IN\n"
+                                "  - work.OUT -> fb.IN\n"
+                                "  - fb.OUT -> sink.IN\n"
+                                "  - loop: " + loop + "\n");
+    const GraphSpec graph = mustLoad(file);
+    GraphRunner runner(graph);
+    Recorder frames, previous;
+    runner.observeInput("fb", "IN", frames.observer());
+    runner.observeInput("fb", "FEEDBACK", previous.observer());
+    const RunResult result = runner.run();
+    ASSERT_TRUE(result.ok) << result.error;
+    ASSERT_EQ(frames.packets.size(), 80u);
+    ASSERT_EQ(previous.packets.size(), 80u);
+    EXPECT_TRUE(previous.packets.front().empty());
+    for (std::size_t i = 1; i < previous.packets.size(); ++i) {
+      ASSERT_FALSE(previous.packets[i].empty()) << "frame " << i;
+      EXPECT_EQ(previous.packets[i].timestamp(), frames.packets[i - 1].timestamp()) << "frame " << i;
+      EXPECT_EQ(previous.packets[i].get<std::int64_t>(), frames.packets[i - 1].get<std::int64_t>()) << "frame " << i;
+    }
+  }
+}
+
 TEST(Runtime, FeedbackDelayDeliversExactlyTheValueOfFrameTMinusN) {
   TempDir dir;
   // A learner slower than the main path, 4 frames in flight: at frame t the back edge must

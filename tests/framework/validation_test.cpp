@@ -79,7 +79,7 @@ TEST(Validation, StructureMistakes) {
       "g.yaml:8:41: node 'p' (Print) is serial; its concurrency can only be 1",
       "g.yaml:9:35: 'queue' applies only to async nodes; node 'q' is not async",
       "g.yaml:11:5: edge 'src.OUT => a.IN' must look like 'node.OUTPUT -> node.INPUT'",
-      "g.yaml:12:5: an edge is 'a.OUT -> b.IN' or 'back: a.OUT -> b.IN'",
+      "g.yaml:12:5: an edge is 'a.OUT -> b.IN', 'back: a.OUT -> b.IN' or 'loop: a.OUT -> b.IN'",
       "g.yaml:14:5: input q.IN already has a producer (edge at line 13)",
   };
   EXPECT_EQ(errorLines(loadGraph(file), dir.path()), expected);
@@ -113,6 +113,26 @@ TEST(Validation, BackEdgesBreakCyclesAndAsyncOutputsMustBeBackEdges) {
   EXPECT_EQ(errorLines(loadGraph(bad), dir.path()),
             Lines{"bad.yaml:10:5: edge from async node 'slow' must be a back edge ('back: ...'): async outputs arrive at "
                   "their own pace"});
+
+  const auto loopFromAsync = dir.write("loop.yaml", nodes +
+                                                        "edges:\n"
+                                                        "  - src.OUT -> fb.IN\n"
+                                                        "  - fb.OUT -> sink.IN\n"
+                                                        "  - fb.OUT -> slow.IN\n"
+                                                        "  - loop: slow.OUT -> fb.FEEDBACK\n");
+  EXPECT_EQ(errorLines(loadGraph(loopFromAsync), dir.path()),
+            Lines{"loop.yaml:10:11: loop edge from async node 'slow': a loop waits for the previous frame's value, an "
+                  "async node's results take a back edge"});
+  const auto loop = dir.write("self.yaml", nodes +
+                                               "edges:\n"
+                                               "  - src.OUT -> fb.IN\n"
+                                               "  - fb.OUT -> sink.IN\n"
+                                               "  - fb.OUT -> slow.IN\n"
+                                               "  - loop: fb.OUT -> fb.FEEDBACK\n");
+  const auto looped = loadGraph(loop);
+  ASSERT_EQ(errorLines(looped, dir.path()), Lines{});
+  EXPECT_TRUE(looped.graph.edges[3].back && looped.graph.edges[3].loop);
+  EXPECT_NE(toDot(looped.graph).find("style=dotted"), std::string::npos);
 
   const auto cycle = dir.write("cycle.yaml",
                                "nodes:\n"
