@@ -521,7 +521,12 @@ class GraphLoader {
   }
 
   void applyParams() {
-    for (const auto& param : pendingParams_) {
+    // A value set again later (by --set) replaces the earlier one, which is then not checked.
+    std::map<std::pair<std::string, std::string>, std::size_t> last;
+    for (std::size_t i = 0; i < pendingParams_.size(); ++i) last[{pendingParams_[i].node, pendingParams_[i].param}] = i;
+    for (std::size_t i = 0; i < pendingParams_.size(); ++i) {
+      const auto& param = pendingParams_[i];
+      if (last[{param.node, param.param}] != i) continue;
       const int index = result_.graph.findNode(param.node);
       if (index < 0) {
         // A node with an unknown type was already reported; do not report its params again.
@@ -549,6 +554,10 @@ class GraphLoader {
                                ") expects " + expected + ", got " +
                                (param.valueIsList ? std::string("a list or map") : "'" + param.value + "'"));
         continue;
+      }
+      if (const auto violation = spec->violation(*value)) {
+        error(param.where, "parameter '" + param.param + "' of node '" + node.name + "' (" + node.type->name + ") " +
+                               *violation);
       }
       values_[index][param.param] = *value;
     }

@@ -40,6 +40,30 @@ NodeContract& NodeContract::addParam(ParamSpec param) {
   return *this;
 }
 
+NodeContract& NodeContract::range(std::optional<double> min, std::optional<double> max) {
+  if (params_.empty()) contractBug("range() before any parameter");
+  ParamSpec& param = params_.back();
+  if (param.type != ParamType::Int && param.type != ParamType::Double)
+    contractBug("parameter '" + param.name + "' is not a number; range() is for numbers");
+  param.min = min;
+  param.max = max;
+  if (param.defaultValue && param.violation(*param.defaultValue))
+    contractBug("parameter '" + param.name + "': its default " + formatParamValue(*param.defaultValue) + " is not " +
+                param.allowedText());
+  return *this;
+}
+
+NodeContract& NodeContract::choices(std::vector<std::string> values) {
+  if (params_.empty()) contractBug("choices() before any parameter");
+  ParamSpec& param = params_.back();
+  if (param.type != ParamType::String) contractBug("parameter '" + param.name + "' is not a string; choices() is for strings");
+  param.choices = std::move(values);
+  if (param.defaultValue && param.violation(*param.defaultValue))
+    contractBug("parameter '" + param.name + "': its default " + formatParamValue(*param.defaultValue) + " is not " +
+                param.allowedText());
+  return *this;
+}
+
 NodeContract& NodeContract::serial() {
   concurrency_ = Concurrency::Serial;
   return *this;

@@ -106,6 +106,10 @@ class NodeContract {
   NodeContract& requiredParam(std::string name, std::string doc) {
     return addParam({std::move(name), paramTypeFor<T>(), std::nullopt, std::move(doc)});
   }
+  // The last declared parameter's allowed values, checked before anything runs
+  // (`dde validate`, `--set`): a numeric range (both ends included), or a string's choices.
+  NodeContract& range(std::optional<double> min, std::optional<double> max);
+  NodeContract& choices(std::vector<std::string> values);
   NodeContract& serial();
   NodeContract& parallel();
 

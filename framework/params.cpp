@@ -33,6 +33,40 @@ std::string formatParamValue(const ParamValue& value) {
   return "?";
 }
 
+namespace {
+std::string number(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+}  // namespace
+
+std::string ParamSpec::allowedText() const {
+  if (!choices.empty()) {
+    std::string text = "one of ";
+    for (std::size_t i = 0; i < choices.size(); ++i) text += (i ? ", " : "") + choices[i];
+    return text;
+  }
+  if (min && max) return "in [" + number(*min) + ", " + number(*max) + "]";
+  if (min) return ">= " + number(*min);
+  if (max) return "<= " + number(*max);
+  return "";
+}
+
+std::optional<std::string> ParamSpec::violation(const ParamValue& value) const {
+  const ParamType kind = paramTypeOf(value);
+  if (kind == ParamType::String && !choices.empty()) {
+    const std::string& text = std::get<std::string>(value);
+    for (const auto& choice : choices)
+      if (choice == text) return std::nullopt;
+    return "expects " + allowedText() + ", got '" + text + "'";
+  }
+  if (kind != ParamType::Int && kind != ParamType::Double) return std::nullopt;
+  const double x = kind == ParamType::Int ? static_cast<double>(std::get<std::int64_t>(value)) : std::get<double>(value);
+  if ((min && !(x >= *min)) || (max && !(x <= *max))) return "expects a value " + allowedText() + ", got " + formatParamValue(value);
+  return std::nullopt;
+}
+
 std::optional<ParamValue> parseParamValue(const std::string& text, ParamType type,
                                           std::string* expected) {
   auto fail = [&](const char* what) -> std::optional<ParamValue> {

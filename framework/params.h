@@ -11,6 +11,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 #include <type_traits>
 #include <variant>
 
@@ -35,6 +36,13 @@ struct ParamSpec {
   ParamType type = ParamType::Int;
   std::optional<ParamValue> defaultValue;
   std::string doc;  // one line
+  std::optional<double> min, max;    // numbers: the allowed range, both ends included
+  std::vector<std::string> choices;  // strings: the allowed values (empty: any)
+
+  // What a value breaks ("expects a value in [1, 16], got 0"), or nothing when it is allowed.
+  std::optional<std::string> violation(const ParamValue& value) const;
+  // "in [1, 16]", ">= 0", "one of dde, cpr2d", or "" when any value goes.
+  std::string allowedText() const;
 };
 
 template <class T>

@@ -40,7 +40,9 @@ class CounterNode : public Node {
     c.summary("emits the integers start, start+1, ... (count of them) at a fixed rate")
         .output<std::int64_t>("OUT", "the integers")
         .param<std::int64_t>("count", 10, "how many integers to emit; 0 means no end (stop with Ctrl-C)")
+        .range(0, std::nullopt)
         .param<double>("rate", 0.0, "integers per second; 0 means as fast as the graph takes them")
+        .range(0, 1e6)
         .param<std::int64_t>("start", 0, "the first integer");
   }
   void open(const NodeParams& params) override {
@@ -113,7 +115,9 @@ class SleepNode : public Node {
         .input<AnyPacket>("IN", "any packets")
         .output<AnyPacket>("OUT", "the same packets, later")
         .param<double>("delay_ms", 10.0, "how long each packet waits, in milliseconds")
+        .range(0, 60000)
         .param<double>("jitter_ms", 0.0, "up to this much more, varying with the timestamp, in milliseconds")
+        .range(0, 60000)
         .parallel();
   }
   void open(const NodeParams& params) override {
@@ -157,7 +161,9 @@ class FailAfterNode : public Node {
         .input<AnyPacket>("IN", "any packets")
         .output<AnyPacket>("OUT", "the packets before the failure")
         .requiredParam<std::int64_t>("after", "packets forwarded before process() throws")
-        .param<std::string>("phase", "process", "where to throw: open, process or close");
+        .range(0, std::nullopt)
+        .param<std::string>("phase", "process", "where to throw: open, process or close")
+        .choices({"open", "process", "close"});
   }
   void open(const NodeParams& params) override {
     after_ = params.get<std::int64_t>("after");
@@ -192,6 +198,7 @@ class PrintNode : public Node {
         .input<AnyPacket>("IN", "what to print")
         .optionalInput<AnyPacket>("LATEST", "a value printed alongside, e.g. the latest feedback")
         .param<std::int64_t>("every", 1, "print one packet in this many")
+        .range(1, std::nullopt)
         .param<std::string>("prefix", "", "text printed before each line (default: the node's name)");
   }
   void open(const NodeParams& params) override {
@@ -223,6 +230,7 @@ class CountNode : public Node {
     c.summary("counts packets; optionally checks the count at the end")
         .input<AnyPacket>("IN", "what to count")
         .param<std::int64_t>("expect", -1, "fail at the end unless exactly this many arrived; -1: no check")
+        .range(-1, std::nullopt)
         .param<bool>("print", true, "print the count at the end");
   }
   void open(const NodeParams& params) override {

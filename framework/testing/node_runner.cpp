@@ -19,6 +19,8 @@ NodeRunner::NodeRunner(const std::string& type, const std::map<std::string, std:
     auto value = parseParamValue(textValue, spec->type, &expected);
     if (!value)
       throw std::invalid_argument("parameter '" + name + "' of " + type + " expects " + expected + ", got '" + textValue + "'");
+    if (const auto violation = spec->violation(*value))
+      throw std::invalid_argument("parameter '" + name + "' of " + type + " " + *violation);
     values[name] = *value;
   }
   for (const auto& spec : contract.params()) {

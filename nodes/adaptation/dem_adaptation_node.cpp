@@ -30,11 +30,14 @@ class DemAdaptationNode : public Node {
                        "centre of the focal-length prior in pixels; 0: the image width (a ~53 degree horizontal "
                        "field of view, a common webcam); negative: no prior")
         .param<double>("focal_spread", 0.3, "the prior's standard deviation of log f (0.3: a factor 1.35)")
+        .range(0.001, 10)
         .param<std::int64_t>("max_users", 16, "users remembered at once (the oldest is forgotten)")
+        .range(1, 1000)
         .param<double>("landmark_noise", 0.03,
                        "the tracker's landmark noise, as a fraction of the face size (weighs the identity prior; "
                        "measured on the sample clip: at 0.01 the identity runs away (|u| 38 after 6 keyframes) "
-                       "and the track is lost, at 0.03 it stays tracked)");
+                       "and the track is lost, at 0.03 it stays tracked)")
+        .range(0.0001, 1);
   }
 
   void open(const NodeParams& params) override {
@@ -44,10 +47,8 @@ class DemAdaptationNode : public Node {
     searchFocal_ = params.get<bool>("search_focal");
     maxUsers_ = static_cast<std::size_t>(std::max<std::int64_t>(1, params.get<std::int64_t>("max_users")));
     options_.noiseFraction = params.get<double>("landmark_noise");
-    if (!(options_.noiseFraction > 0)) throw std::runtime_error("landmark_noise must be positive");
     focalPrior_ = params.get<double>("focal_prior");
     options_.focalSpread = params.get<double>("focal_spread");
-    if (!(options_.focalSpread > 0)) throw std::runtime_error("focal_spread must be positive");
   }
 
   void process(ProcessContext& ctx) override {

@@ -40,15 +40,17 @@ class VideoFileNode : public Node {
         .output<VideoFrame>("FRAME", "the decoded BGR frames")
         .requiredParam<std::string>("path", "the video file (relative to the working folder; ${DDE_DATA_DIR} names the data folder)")
         .param<std::int64_t>("loops", 1, "how many times to play the file (soak runs loop it)")
+        .range(1, std::nullopt)
         .param<std::int64_t>("max_frames", 0, "stop after this many frames; 0 means no limit")
-        .param<std::int64_t>("max_width", 0, "scale frames down to this width; 0 keeps the size");
+        .range(0, std::nullopt)
+        .param<std::int64_t>("max_width", 0, "scale frames down to this width; 0 keeps the size")
+        .range(0, 65536);
   }
   void open(const NodeParams& params) override {
     path_ = expandDataDir(params.get<std::string>("path"));
     loops_ = params.get<std::int64_t>("loops");
     maxFrames_ = params.get<std::int64_t>("max_frames");
     maxWidth_ = static_cast<int>(params.get<std::int64_t>("max_width"));
-    if (loops_ < 1) throw std::invalid_argument("loops must be at least 1, got " + std::to_string(loops_));
     if (!fs::is_regular_file(path_)) throw std::runtime_error("video file " + path_ + " does not exist");
     openVideo();
   }
@@ -106,13 +108,14 @@ class ImageSequenceNode : public Node {
         .output<VideoFrame>("FRAME", "the images as BGR frames")
         .requiredParam<std::string>("path", "a folder, or a glob pattern such as 'shots/*.png' (${DDE_DATA_DIR} names the data folder)")
         .param<double>("fps", 25.0, "frame rate used for the timestamps")
-        .param<std::int64_t>("max_width", 0, "scale images down to this width; 0 keeps the size");
+        .range(0.001, 1000)
+        .param<std::int64_t>("max_width", 0, "scale images down to this width; 0 keeps the size")
+        .range(0, 65536);
   }
   void open(const NodeParams& params) override {
     const std::string path = expandDataDir(params.get<std::string>("path"));
     fps_ = params.get<double>("fps");
     maxWidth_ = static_cast<int>(params.get<std::int64_t>("max_width"));
-    if (fps_ <= 0) throw std::invalid_argument("fps must be positive, got " + std::to_string(fps_));
     std::vector<cv::String> found;
     if (fs::is_directory(path)) {
       for (const auto& entry : fs::directory_iterator(path))
@@ -165,11 +168,17 @@ class V4l2CaptureNode : public Node {
         .output<VideoFrame>("FRAME", "the camera frames, stamped with the driver's timestamps")
         .param<std::string>("device", "/dev/video0", "the V4L2 device")
         .param<std::int64_t>("width", 640, "requested frame width (the driver may pick the nearest)")
+        .range(16, 8192)
         .param<std::int64_t>("height", 480, "requested frame height")
+        .range(16, 8192)
         .param<std::int64_t>("fps", 30, "requested frame rate")
+        .range(1, 1000)
         .param<std::string>("format", "auto", "pixel format: auto (YUYV, else MJPEG), yuyv or mjpeg")
+        .choices({"auto", "yuyv", "mjpeg"})
         .param<std::int64_t>("max_frames", 0, "stop after this many frames; 0 means until Ctrl-C")
-        .param<std::int64_t>("reconnect_ms", 1000, "after an unplug, try to reopen this often; 0 ends the stream instead");
+        .range(0, std::nullopt)
+        .param<std::int64_t>("reconnect_ms", 1000, "after an unplug, try to reopen this often; 0 ends the stream instead")
+        .range(0, 3600000);
   }
   void open(const NodeParams& params) override {
     request_.device = params.get<std::string>("device");
@@ -179,8 +188,6 @@ class V4l2CaptureNode : public Node {
     const std::string format = params.get<std::string>("format");
     if (format == "yuyv") request_.formats = {PixelFormat::Yuyv};
     else if (format == "mjpeg") request_.formats = {PixelFormat::Mjpeg};
-    else if (format != "auto")
-      throw std::invalid_argument("format must be auto, yuyv or mjpeg, got '" + format + "'");
     maxFrames_ = params.get<std::int64_t>("max_frames");
     reconnectMs_ = static_cast<int>(params.get<std::int64_t>("reconnect_ms"));
     camera_ = std::make_unique<V4l2Camera>(request_, captureNodeV4l2Api());  // a missing camera fails the run here

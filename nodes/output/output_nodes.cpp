@@ -31,20 +31,19 @@ class VmcSenderNode : public Node {
         .input<tracking::FaceTracks>("TRACKS", "the tracked faces of each frame")
         .param<std::string>("host", "127.0.0.1", "the receiver's host name or address")
         .param<std::int64_t>("port", 39539, "the receiver's UDP port (39539: the VMC default)")
+        .range(1, 65535)
         .param<std::int64_t>("face", -1, "the track id to send; -1: the first face of each frame")
+        .range(-1, std::nullopt)
         .param<std::int64_t>("send_every", 1, "send every Nth frame that has the face (1: all)")
+        .range(1, std::nullopt)
         .param<bool>("mirror", false, "move the avatar like a mirror image (swap left and right)");
   }
   void open(const NodeParams& params) override {
     const std::string host = params.get<std::string>("host");
     const std::int64_t port = params.get<std::int64_t>("port");
-    if (port < 1 || port > 65535)
-      throw std::invalid_argument("VmcSender: port " + std::to_string(port) + " is outside 1..65535");
     if (host.empty()) throw std::invalid_argument("VmcSender: host is empty");
     face_ = params.get<std::int64_t>("face");
     sendEvery_ = params.get<std::int64_t>("send_every");
-    if (sendEvery_ < 1)
-      throw std::invalid_argument("VmcSender: send_every is " + std::to_string(sendEvery_) + ", expected 1 or more");
     mirror_ = params.get<bool>("mirror");
     target_ = host + ":" + std::to_string(port);
     client_ = std::make_unique<VmcClient>(host, static_cast<int>(port));
@@ -85,13 +84,13 @@ class CsvRecorderNode : public Node {
         .input<tracking::FaceTracks>("TRACKS", "the tracked faces of each frame")
         .requiredParam<std::string>("path", "the .csv file to write (its folder is created; an existing file is replaced)")
         .param<std::int64_t>("fps", 30, "the timecode's frame rate (an integer, as in Live Link Face)")
-        .param<std::int64_t>("face", -1, "the track id to record; -1: the first face of each frame");
+        .range(1, 1000)
+        .param<std::int64_t>("face", -1, "the track id to record; -1: the first face of each frame")
+        .range(-1, std::nullopt);
   }
   void open(const NodeParams& params) override {
     path_ = params.get<std::string>("path");
     fps_ = params.get<std::int64_t>("fps");
-    if (fps_ < 1 || fps_ > 1000)
-      throw std::invalid_argument("CsvRecorder: fps is " + std::to_string(fps_) + ", expected 1..1000");
     face_ = params.get<std::int64_t>("face");
     file_ = std::make_unique<recording::LineFile>(path_, "CSV", "rows", /*headerLines=*/1);
     file_->append(liveLinkHeader());

@@ -47,13 +47,14 @@ class FrameWriterNode : public Node {
         .input<capture::VideoFrame>("FRAME", "the frames")
         .param<std::string>("path", "out/frame_%05d.png", "file name pattern; %d (or %05d: zero-padded to 5 digits) is the frame index")
         .param<std::int64_t>("every", 1, "write every n-th frame")
-        .param<std::int64_t>("first", 0, "the first frame index to write");
+        .range(1, std::nullopt)
+        .param<std::int64_t>("first", 0, "the first frame index to write")
+        .range(0, std::nullopt);
   }
   void open(const NodeParams& params) override {
     pattern_ = params.get<std::string>("path");
     every_ = params.get<std::int64_t>("every");
     first_ = params.get<std::int64_t>("first");
-    if (every_ < 1) throw std::invalid_argument("every must be at least 1, got " + std::to_string(every_));
     // Exactly one %d, %5d or %05d: the pattern is the user's, never a printf format.
     const auto at = pattern_.find('%');
     std::size_t end = at == std::string::npos ? at : pattern_.find_first_not_of("0123456789", at + 1);

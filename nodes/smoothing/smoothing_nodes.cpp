@@ -17,15 +17,20 @@ class OneEuroFilterNode : public Node {
         .output<tracking::FaceTracks>("TRACKS", "the same faces, smoothed")
         .param<double>("min_cutoff", defaults.landmarks.minCutoff,
                        "landmarks and head pose: the cutoff (Hz) of a still face; lower is steadier and lags more")
+        .range(0.001, 1000)
         .param<double>("beta", defaults.landmarks.beta,
                        "landmarks and head pose: cutoff added per eye-corner distance a second of motion; higher "
                        "follows motion sooner")
+        .range(0, 1000)
         .param<double>("derivative_cutoff", defaults.landmarks.derivativeCutoff,
                        "the cutoff (Hz) of the speed that sets the cutoff")
+        .range(0.001, 1000)
         .param<double>("expression_min_cutoff", defaults.expression.minCutoff,
                        "blendshapes and eye angles: the cutoff (Hz) of a still value (each its own)")
+        .range(0.001, 1000)
         .param<double>("expression_beta", defaults.expression.beta,
-                       "blendshapes and eye angles: cutoff added per unit (weight, radian) a second of change");
+                       "blendshapes and eye angles: cutoff added per unit (weight, radian) a second of change")
+        .range(0, 1000);
   }
 
   void open(const NodeParams& params) override {
@@ -34,12 +39,6 @@ class OneEuroFilterNode : public Node {
                          params.get<double>("derivative_cutoff")};
     options.expression = {params.get<double>("expression_min_cutoff"), params.get<double>("expression_beta"),
                           params.get<double>("derivative_cutoff")};
-    for (const auto& [name, value] : {std::pair{"min_cutoff", options.landmarks.minCutoff},
-                                      {"derivative_cutoff", options.landmarks.derivativeCutoff},
-                                      {"expression_min_cutoff", options.expression.minCutoff}})
-      if (!(value > 0)) throw std::runtime_error(std::string(name) + " must be above 0 Hz");
-    for (const auto& [name, value] : {std::pair{"beta", options.landmarks.beta}, {"expression_beta", options.expression.beta}})
-      if (!(value >= 0)) throw std::runtime_error(std::string(name) + " must be 0 or more");
     smoother_ = FaceSmoother(options);
   }
 

@@ -28,8 +28,11 @@ class FaceDetectionNode : public Node {
         .optionalInput<FaceTracks>("TRACKS", "the tracker's latest result (a back edge)")
         .output<FaceDetections>("FACES", "face boxes in the landmark-box convention (searched or not)")
         .param<std::int64_t>("max_faces", 1, "boxes emitted at most, the largest first (as the tracker's max_faces)")
+        .range(1, 64)
         .param<std::int64_t>("interval", 15, "frames between searches while faces are tracked (new users, tracks that slid off)")
+        .range(1, 100000)
         .param<std::string>("detector", "yunet", "yunet (a CNN, finds turned and small faces) or viola-jones (Haar)")
+        .choices({"yunet", "viola-jones"})
         .param<std::string>("detector_model", "",
                             "the detector's model file; empty: $DDE_DATA_DIR/detectors/"
                             "face_detection_yunet_2022mar.onnx, or Debian's Haar cascade")
@@ -40,7 +43,6 @@ class FaceDetectionNode : public Node {
   void open(const NodeParams& params) override {
     maxFaces_ = params.get<std::int64_t>("max_faces");
     interval_ = std::max<std::int64_t>(1, params.get<std::int64_t>("interval"));
-    if (maxFaces_ < 1) throw std::runtime_error("max_faces must be at least 1");
     const std::string kind = params.get<std::string>("detector");
     const auto detector = detection::detectorKind(kind);
     if (!detector) throw std::runtime_error("detector: expected yunet or viola-jones, got '" + kind + "'");

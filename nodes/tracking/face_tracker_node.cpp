@@ -27,6 +27,7 @@ class FaceTrackerNode : public Node {
         .param<std::string>("regressor", "dde",
                             "where each frame's landmarks come from: dde (the paper's DDE regression and "
                             "post-processing) or cpr2d (the 2D regressor and a shape fit; see face_tracker.h)")
+        .choices({"dde", "cpr2d"})
         .param<std::string>("model", "models/dde.bin", "the DDE regressor (regressor: dde)")
         .param<std::string>("landmark_model", "models/cpr2d.bin", "the 2D regressor (starts every track)")
         .param<std::string>("eyelid_model", "models/eyelids.bin",
@@ -34,19 +35,26 @@ class FaceTrackerNode : public Node {
                             "from the regressed expression")
         .param<std::string>("face_model", "", "the face model file; empty: the one dde model build wrote")
         .param<std::int64_t>("max_faces", 1, "faces tracked at once")
+        .range(1, 64)
         .param<std::int64_t>("guesses", 0, "DDE: K guesses regressed per face and frame; 0: the model's")
+        .range(0, 1000)
         .param<double>("focal", 0.0, "focal length in pixels until adaptation estimates it; 0: the image width")
+        .range(0, std::nullopt)
         .param<double>("lost_displacement", 0.15,
                        "a face whose mean displacement exceeds this x the eye-corner distance is lost")
+        .range(0, 100)
         .param<std::string>("appearance_model", "models/appearance.bin",
                             "the face check behind each face's confidence; empty: confidence from the displacements")
         .param<double>("lost_confidence", 0.5,
                        "a track whose confidence stays below this for lost_frames frames ends (and a new track "
                        "below it on its first frame is never reported)")
+        .range(0, 1)
         .param<std::int64_t>("lost_frames", 2, "frames in a row below lost_confidence that end a track")
+        .range(1, 1000)
         .param<double>("expression_regularization", postprocess::PostProcessOptions{}.expressionRegularizationWeight,
                        "DDE post-processing: w_reg of the expression, how far e is held at the regressed e against "
                        "the landmarks (the pose keeps the paper's 5; models/expressions.md)")
+        .range(0, 1e6)
         .param<bool>("parallel_guesses", false,
                      "regress a face's K guesses on several cores (worth it when cores are idle: on 2 cores, with "
                      "detection and adaptation beside it, it measured a worse p99)");
@@ -62,31 +70,23 @@ class FaceTrackerNode : public Node {
       options.source = LandmarkSource::Dde;
       regressor_ = std::make_unique<regression::DdeModel>(
           regression::DdeModel::load(params.get<std::string>("model"), faceModel_.get()));
-    } else if (source == "cpr2d") {
+    } else {  // cpr2d (the parameter's choices)
       options.source = LandmarkSource::Cpr2d;
-    } else {
-      throw std::runtime_error("parameter regressor: expected dde or cpr2d, got '" + source + "'");
     }
     landmarks_ = std::make_unique<regression::LandmarkModel2d>(
         regression::LandmarkModel2d::load(params.get<std::string>("landmark_model")));
     options.maxFaces = static_cast<int>(params.get<std::int64_t>("max_faces"));
-    if (options.maxFaces < 1) throw std::runtime_error("max_faces must be at least 1");
     const auto guesses = params.get<std::int64_t>("guesses");
     options.guesses = guesses > 0 ? static_cast<int>(guesses) : -1;
     options.initialFocal = params.get<double>("focal");
     options.lostDisplacement = params.get<double>("lost_displacement");
     options.lostConfidence = params.get<double>("lost_confidence");
-    if (!(options.lostConfidence >= 0 && options.lostConfidence <= 1))
-      throw std::runtime_error("lost_confidence must be in [0, 1]");
     options.lostFrames = static_cast<int>(params.get<std::int64_t>("lost_frames"));
-    if (options.lostFrames < 1) throw std::runtime_error("lost_frames must be at least 1");
     const std::string appearancePath = params.get<std::string>("appearance_model");
     if (!appearancePath.empty())
       appearance_ = std::make_unique<appearance::FaceAppearanceModel>(appearance::FaceAppearanceModel::load(appearancePath));
     options.parallelGuesses = params.get<bool>("parallel_guesses");
     options.postprocess.expressionRegularizationWeight = params.get<double>("expression_regularization");
-    if (!(options.postprocess.expressionRegularizationWeight >= 0))
-      throw std::runtime_error("expression_regularization must be 0 or more");
     const std::string eyelidPath = params.get<std::string>("eyelid_model");
     if (!eyelidPath.empty()) eyelids_ = std::make_unique<eyes::EyelidModel>(eyes::EyelidModel::load(eyelidPath));
     tracker_ = std::make_unique<FaceTracker>(*faceModel_, regressor_.get(), *landmarks_, options, eyelids_.get(),

@@ -42,23 +42,21 @@ class AvatarRenderNode : public Node {
         .optionalInput<capture::VideoFrame>("FRAME", "the camera frame, shown on the left with layout side_by_side")
         .output<capture::VideoFrame>("FRAME", "the rendered image")
         .param<std::int64_t>("width", 640, "width of the avatar image in pixels")
+        .range(16, 8192)
         .param<std::int64_t>("height", 480, "height of the avatar image in pixels")
+        .range(16, 8192)
         .param<std::string>("layout", "avatar",
                             "avatar: the avatar alone; side_by_side: the camera frame (scaled to width x height) "
                             "left of the avatar, 2 x width wide")
+        .choices({"avatar", "side_by_side"})
         .param<bool>("mirror", false, "flip the avatar left-right like a mirror (false: as the camera sees the face)")
         .param<std::string>("face_model", "", "the face model file; empty: the one dde model build wrote")
         .parallel();
   }
   void open(const NodeParams& params) override {
     const auto width = params.get<std::int64_t>("width"), height = params.get<std::int64_t>("height");
-    if (width < 16 || height < 16 || width > 8192 || height > 8192)
-      throw std::invalid_argument("node " + params.nodeName() + ": width and height must be 16..8192 pixels, got " +
-                                  std::to_string(width) + " x " + std::to_string(height));
     size_ = cv::Size(static_cast<int>(width), static_cast<int>(height));
     const std::string layout = params.get<std::string>("layout");
-    if (layout != "avatar" && layout != "side_by_side")
-      throw std::invalid_argument("node " + params.nodeName() + ": layout must be avatar or side_by_side, got '" + layout + "'");
     sideBySide_ = layout == "side_by_side";
     mirror_ = params.get<bool>("mirror");
     model_ = loadModel(params);
@@ -107,6 +105,7 @@ class OverlayNode : public Node {
         .output<capture::VideoFrame>("FRAME", "the drawn frame")
         .param<std::string>("path", "", "MP4 file to write (mp4v; its folder is created); empty: none")
         .param<double>("video_fps", 30.0, "frame rate stored in the MP4 file")
+        .range(0.001, 1000)
         .param<bool>("window", false, "show the frames in a window (only when $DISPLAY is set)")
         .param<std::string>("face_model", "", "the face model file; empty: the one dde model build wrote");
   }
@@ -114,8 +113,6 @@ class OverlayNode : public Node {
     nodeName_ = params.nodeName();
     path_ = params.get<std::string>("path");
     videoFps_ = params.get<double>("video_fps");
-    if (!(videoFps_ > 0 && videoFps_ <= 1000))
-      throw std::invalid_argument("node " + nodeName_ + ": video_fps must be in (0, 1000], got " + std::to_string(videoFps_));
     const char* display = std::getenv("DISPLAY");
     window_ = params.get<bool>("window") && display && *display;
     if (params.get<bool>("window") && !window_)

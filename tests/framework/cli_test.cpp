@@ -142,9 +142,9 @@ TEST(Cli, NodesListsTypesWithPortsAndParameters) {
   const Outcome result = dde({"nodes"});
   EXPECT_EQ(result.status, 0);
   EXPECT_NE(result.out.find("Counter: emits the integers"), std::string::npos);
-  EXPECT_NE(result.out.find("    count (Int, default 10)  how many integers to emit"), std::string::npos) << result.out;
+  EXPECT_NE(result.out.find("    count (Int, default 10, >= 0)  how many integers to emit"), std::string::npos) << result.out;
   EXPECT_NE(result.out.find("    OUT (Int)  the integers"), std::string::npos);
-  EXPECT_NE(result.out.find("    after (Int, required)"), std::string::npos);
+  EXPECT_NE(result.out.find("    after (Int, required, >= 0)"), std::string::npos);
   const Outcome one = dde({"nodes", "--type", "Sleep"});
   EXPECT_EQ(one.out.rfind("Sleep: ", 0), 0u);
   EXPECT_EQ(one.out.find("Counter"), std::string::npos);

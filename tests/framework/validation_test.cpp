@@ -255,6 +255,21 @@ TEST(Validation, SetOverridesAndTheirErrors) {
                    "--set sink.print=maybe: parameter 'print' of node 'sink' (Count) expects true or false, got 'maybe'"}));
 }
 
+TEST(Validation, ParameterRangesAndChoicesAreCheckedWhereTheValueIs) {
+  TempDir dir;
+  const auto file = dir.write("g.yaml",
+                              "nodes:\n"
+                              "  - {name: source, type: Counter, params: {count: -5}}\n"
+                              "  - {name: boom, type: FailAfter, params: {after: 1, phase: later}}\n"
+                              "edges:\n"
+                              "  - source.OUT -> boom.IN\n");
+  EXPECT_EQ(errorLines(loadGraph(file), dir.path()),
+            (Lines{"g.yaml:2:51: parameter 'count' of node 'source' (Counter) expects a value >= 0, got -5",
+                   "g.yaml:3:61: parameter 'phase' of node 'boom' (FailAfter) expects one of open, process, close, got 'later'"}));
+  EXPECT_EQ(errorLines(loadGraph(file, {"source.count=3", "boom.phase=open", "boom.after=-1"}), dir.path()),
+            Lines{"--set boom.after=-1: parameter 'after' of node 'boom' (FailAfter) expects a value >= 0, got -1"});
+}
+
 TEST(Validation, GraphLevelKeysComeFromTheFileOrFromSet) {
   TempDir dir;
   const auto file = dir.write("g.yaml",

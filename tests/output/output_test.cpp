@@ -231,12 +231,12 @@ TEST(VmcSender, NobodyListeningNeverBlocksOrThrows) {
 
 TEST(VmcSender, BadParametersAreClearErrors) {
   for (const auto& [key, value, message] :
-       {std::tuple{"port", "70000", "VmcSender: port 70000 is outside 1..65535"},
-        std::tuple{"send_every", "0", "VmcSender: send_every is 0, expected 1 or more"},
+       {std::tuple{"port", "70000", "parameter 'port' of VmcSender expects a value in [1, 65535], got 70000"},
+        std::tuple{"send_every", "0", "parameter 'send_every' of VmcSender expects a value >= 1, got 0"},
         std::tuple{"host", "", "VmcSender: host is empty"}}) {
-    testing::NodeRunner runner("VmcSender", {{key, value}});
-    runner.push("TRACKS", frameWith(0, {}), 0);
     try {
+      testing::NodeRunner runner("VmcSender", {{key, value}});
+      runner.push("TRACKS", frameWith(0, {}), 0);
       runner.run();
       ADD_FAILURE() << "expected an error for " << key;
     } catch (const std::exception& error) {
@@ -379,11 +379,10 @@ TEST(CsvRecorder, AFullDiskStopsWithAMessageNamingTheFile) {
 }
 
 TEST(CsvRecorder, BadFpsAndUncreatablePathsAreClearErrors) {
-  testing::NodeRunner badFps("CsvRecorder", {{"path", "/tmp/dde_unused.csv"}, {"fps", "0"}});
-  badFps.push("TRACKS", frameWith(0, {}), 0);
   EXPECT_THROW(
-      try { badFps.run(); } catch (const std::exception& error) {
-        EXPECT_STREQ(error.what(), "CsvRecorder: fps is 0, expected 1..1000");
+      try { testing::NodeRunner("CsvRecorder", {{"path", "/tmp/dde_unused.csv"}, {"fps", "0"}}); } catch (
+          const std::exception& error) {
+        EXPECT_STREQ(error.what(), "parameter 'fps' of CsvRecorder expects a value in [1, 1000], got 0");
         throw;
       },
       std::invalid_argument);

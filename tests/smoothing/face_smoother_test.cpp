@@ -103,11 +103,8 @@ TEST(OneEuroFilterNode, SmoothsTheTracksAndRejectsBadParameters) {
   const double moved = out[1].faces[0].landmarks(0, 0) - out[0].faces[0].landmarks(0, 0);
   EXPECT_GT(moved, 0);
   EXPECT_LT(moved, 10);
-  for (const auto& [key, value] : {std::pair{"min_cutoff", "0"}, {"beta", "-1"}, {"expression_min_cutoff", "-2"}}) {
-    testing::NodeRunner bad("OneEuroFilter", {{key, value}});
-    bad.push("TRACKS", frame(0, {}), 0);
-    EXPECT_THROW(bad.run(), std::exception) << key << " = " << value;
-  }
+  for (const auto& [key, value] : {std::pair{"min_cutoff", "0"}, {"beta", "-1"}, {"expression_min_cutoff", "-2"}})
+    EXPECT_THROW(testing::NodeRunner("OneEuroFilter", {{key, value}}), std::invalid_argument) << key << " = " << value;
 }
 
 }  // namespace

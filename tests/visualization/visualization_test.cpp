@@ -353,7 +353,7 @@ TEST(AvatarRenderNode, BadLayoutIsAClearError) {
     runner.run();
     FAIL() << "expected an error";
   } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("layout must be avatar or side_by_side"), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what()).find("parameter 'layout' of AvatarRender expects one of avatar, side_by_side, got 'grid'"), std::string::npos) << error.what();
   }
 }
 

@@ -40,7 +40,7 @@ int runNodes(const std::vector<std::string>& args) {
       for (const auto& param : contract.params())
         std::cout << "    " << param.name << " (" << dde::paramTypeName(param.type) << ", "
                   << (param.defaultValue ? "default " + dde::formatParamValue(*param.defaultValue) : std::string("required"))
-                  << ")  " << param.doc << "\n";
+                  << (param.allowedText().empty() ? std::string() : ", " + param.allowedText()) << ")  " << param.doc << "\n";
     }
     std::cout << "  concurrency: "
               << (contract.concurrency() == dde::Concurrency::Serial ? "serial" : "parallel (set 'concurrency: N' in the graph)")
