@@ -41,7 +41,7 @@ class VmcSenderNode : public Node {
   void open(const NodeParams& params) override {
     const std::string host = params.get<std::string>("host");
     const std::int64_t port = params.get<std::int64_t>("port");
-    if (host.empty()) throw std::invalid_argument("VmcSender: host is empty");
+    if (host.empty()) throw std::invalid_argument("host is empty");
     face_ = params.get<std::int64_t>("face");
     sendEvery_ = params.get<std::int64_t>("send_every");
     mirror_ = params.get<bool>("mirror");

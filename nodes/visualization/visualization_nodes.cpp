@@ -156,10 +156,10 @@ class OverlayNode : public Node {
       if (!parent.empty()) std::filesystem::create_directories(parent, error);
       videoSize_ = image.size();
       if (!writer_.open(path_, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), videoFps_, videoSize_))
-        throw std::runtime_error("node " + nodeName_ + ": cannot create video " + path_ + " (mp4v codec)");
+        throw std::runtime_error("cannot create video " + path_ + " (mp4v codec)");
     }
     if (image.size() != videoSize_)
-      throw std::runtime_error("node " + nodeName_ + ": frame size changed from " + std::to_string(videoSize_.width) + "x" +
+      throw std::runtime_error("frame size changed from " + std::to_string(videoSize_.width) + "x" +
                                std::to_string(videoSize_.height) + " to " + std::to_string(image.cols) + "x" +
                                std::to_string(image.rows) + "; an MP4 file holds one size");
     writer_.write(image);

@@ -233,7 +233,7 @@ TEST(VmcSender, BadParametersAreClearErrors) {
   for (const auto& [key, value, message] :
        {std::tuple{"port", "70000", "parameter 'port' of VmcSender expects a value in [1, 65535], got 70000"},
         std::tuple{"send_every", "0", "parameter 'send_every' of VmcSender expects a value >= 1, got 0"},
-        std::tuple{"host", "", "VmcSender: host is empty"}}) {
+        std::tuple{"host", "", "host is empty"}}) {
     try {
       testing::NodeRunner runner("VmcSender", {{key, value}});
       runner.push("TRACKS", frameWith(0, {}), 0);
