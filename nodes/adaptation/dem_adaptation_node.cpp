@@ -41,9 +41,7 @@ class DemAdaptationNode : public Node {
   }
 
   void open(const NodeParams& params) override {
-    const std::string path = params.get<std::string>("face_model");
-    model_ = std::make_unique<face::FaceModel>(
-        face::FaceModel::load(path.empty() ? face::defaultModelPath() : std::filesystem::path(path)));
+    model_ = face::sharedFaceModel(params.get<std::string>("face_model"));
     searchFocal_ = params.get<bool>("search_focal");
     maxUsers_ = static_cast<std::size_t>(std::max<std::int64_t>(1, params.get<std::int64_t>("max_users")));
     options_.noiseFraction = params.get<double>("landmark_noise");
@@ -96,7 +94,7 @@ class DemAdaptationNode : public Node {
                  fit.focalAtBound ? " (at the search bound: the face is too far for perspective to tell)" : "");
   }
 
-  std::unique_ptr<face::FaceModel> model_;
+  std::shared_ptr<const face::FaceModel> model_;
   bool searchFocal_ = true;
   double focalPrior_ = 0;  // the parameter; options_.focalPrior is set from it on the first frame
   AdapterOptions options_;

@@ -16,6 +16,18 @@
 #include "nodes/capture/v4l2_camera.h"
 
 namespace dde::capture {
+
+VideoFrame VideoFrame::withGray() && {
+  if (gray.empty() && !image.empty()) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  return std::move(*this);
+}
+
+cv::Mat VideoFrame::grayImage() const {
+  if (!gray.empty() || image.empty()) return gray;
+  cv::Mat converted;
+  cv::cvtColor(image, converted, cv::COLOR_BGR2GRAY);
+  return converted;
+}
 namespace {
 
 namespace fs = std::filesystem;
@@ -65,7 +77,7 @@ class VideoFileNode : public Node {
     VideoFrame frame{limitWidth(image, maxWidth_), emitted_++, loopOffset_ + position_ * frameSeconds_};
     lastSeconds_ = frame.seconds;
     ctx.setTimestamp(toTimestamp(frame.seconds));
-    ctx.emit("FRAME", std::move(frame));
+    ctx.emit("FRAME", std::move(frame).withGray());
   }
 
  private:
@@ -137,7 +149,7 @@ class ImageSequenceNode : public Node {
       }
       const double seconds = double(emitted_) / fps_;
       ctx.setTimestamp(toTimestamp(seconds));
-      ctx.emit("FRAME", VideoFrame{limitWidth(image, maxWidth_), emitted_++, seconds});
+      ctx.emit("FRAME", VideoFrame{limitWidth(image, maxWidth_), emitted_++, seconds}.withGray());
       return;
     }
     ctx.endOfStream();
@@ -205,7 +217,7 @@ class V4l2CaptureNode : public Node {
       Timestamp timestamp = std::max(toTimestamp(captured->timestampSeconds), lastTimestamp_ + 1);
       lastTimestamp_ = timestamp;
       ctx.setTimestamp(timestamp);
-      ctx.emit("FRAME", VideoFrame{std::move(captured->bgr), emitted_++, captured->timestampSeconds});
+      ctx.emit("FRAME", VideoFrame{std::move(captured->bgr), emitted_++, captured->timestampSeconds}.withGray());
     } catch (const CameraDisconnected& error) {
       if (reconnectMs_ <= 0) throw;
       spdlog::warn("{}; will try to reopen it every {} ms", error.what(), reconnectMs_);

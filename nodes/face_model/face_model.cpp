@@ -15,6 +15,7 @@
 
 #include "framework/paths.h"
 #include "nodes/face_model/contour.h"
+#include "framework/shared_file.h"
 #include "nodes/face_model/ict_folder.h"
 #include "nodes/face_model/landmarks.h"
 
@@ -26,6 +27,11 @@ std::filesystem::path defaultModelPath() {
 }
 
 std::filesystem::path defaultIctFolder() { return dde::dataDir() / "ict-face-model"; }
+
+std::shared_ptr<const FaceModel> sharedFaceModel(const std::filesystem::path& path) {
+  return sharedFile<FaceModel>(path.empty() ? defaultModelPath() : path,
+                               [](const std::filesystem::path& file) { return FaceModel::load(file); });
+}
 
 int FaceModel::expressionIndex(const std::string& name) const {
   const auto it = std::find(expressionNames_.begin(), expressionNames_.end(), name);

@@ -30,6 +30,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <filesystem>
+#include <memory>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -207,5 +208,9 @@ class FaceModel {
   // precision: the silhouette search streams it once per pose, and only picks vertices.
   Eigen::MatrixXf slotExpressionSilhouetteRows_;
 };
+
+// The model file PATH (empty: defaultModelPath()), loaded once for every node that names it
+// (framework/shared_file.h).
+std::shared_ptr<const FaceModel> sharedFaceModel(const std::filesystem::path& path);
 
 }  // namespace dde::face

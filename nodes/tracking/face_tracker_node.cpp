@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "framework/node.h"
+#include "framework/shared_file.h"
 #include "nodes/adaptation/adaptation_packets.h"
 #include "nodes/capture/frame.h"
 #include "nodes/tracking/face_tracker.h"
@@ -61,9 +62,7 @@ class FaceTrackerNode : public Node {
   }
 
   void open(const NodeParams& params) override {
-    const std::string faceModelPath = params.get<std::string>("face_model");
-    faceModel_ = std::make_unique<face::FaceModel>(
-        face::FaceModel::load(faceModelPath.empty() ? face::defaultModelPath() : std::filesystem::path(faceModelPath)));
+    faceModel_ = face::sharedFaceModel(params.get<std::string>("face_model"));
     FaceTrackerOptions options;
     const std::string source = params.get<std::string>("regressor");
     if (source == "dde") {
@@ -73,8 +72,9 @@ class FaceTrackerNode : public Node {
     } else {  // cpr2d (the parameter's choices)
       options.source = LandmarkSource::Cpr2d;
     }
-    landmarks_ = std::make_unique<regression::LandmarkModel2d>(
-        regression::LandmarkModel2d::load(params.get<std::string>("landmark_model")));
+    landmarks_ = sharedFile<regression::LandmarkModel2d>(
+        params.get<std::string>("landmark_model"),
+        [](const std::filesystem::path& file) { return regression::LandmarkModel2d::load(file); });
     options.maxFaces = static_cast<int>(params.get<std::int64_t>("max_faces"));
     const auto guesses = params.get<std::int64_t>("guesses");
     options.guesses = guesses > 0 ? static_cast<int>(guesses) : -1;
@@ -96,8 +96,7 @@ class FaceTrackerNode : public Node {
   void process(ProcessContext& ctx) override {
     if (ctx.has("CALIBRATION")) tracker_->setCalibrations(ctx.get<adaptation::Calibrations>("CALIBRATION"));
     const auto& frame = ctx.get<capture::VideoFrame>("FRAME");
-    cv::Mat gray;
-    cv::cvtColor(frame.image, gray, cv::COLOR_BGR2GRAY);
+    const cv::Mat gray = frame.grayImage();
     static const std::vector<cv::Rect2d> none;
     const auto& boxes = ctx.has("FACES") ? ctx.get<FaceDetections>("FACES").boxes : none;
     auto result = tracker_->track(gray, frame.index, frame.seconds, boxes);
@@ -106,9 +105,9 @@ class FaceTrackerNode : public Node {
   }
 
  private:
-  std::unique_ptr<face::FaceModel> faceModel_;
+  std::shared_ptr<const face::FaceModel> faceModel_;
   std::unique_ptr<regression::DdeModel> regressor_;
-  std::unique_ptr<regression::LandmarkModel2d> landmarks_;
+  std::shared_ptr<const regression::LandmarkModel2d> landmarks_;
   std::unique_ptr<eyes::EyelidModel> eyelids_;
   std::unique_ptr<appearance::FaceAppearanceModel> appearance_;
   std::unique_ptr<FaceTracker> tracker_;

@@ -21,10 +21,8 @@
 namespace dde::visualization {
 namespace {
 
-std::unique_ptr<face::FaceModel> loadModel(const NodeParams& params) {
-  const std::string path = params.get<std::string>("face_model");
-  return std::make_unique<face::FaceModel>(
-      face::FaceModel::load(path.empty() ? face::defaultModelPath() : std::filesystem::path(path)));
+std::shared_ptr<const face::FaceModel> loadModel(const NodeParams& params) {
+  return face::sharedFaceModel(params.get<std::string>("face_model"));
 }
 
 const tracking::FaceTrack* firstFace(const tracking::FaceTracks& tracks) {
@@ -88,7 +86,7 @@ class AvatarRenderNode : public Node {
   static inline const cv::Vec3b kBackground{60, 50, 45};  // dark blue-grey
   cv::Size size_;
   bool sideBySide_ = false, mirror_ = false;
-  std::unique_ptr<face::FaceModel> model_;
+  std::shared_ptr<const face::FaceModel> model_;
   std::unique_ptr<AvatarRenderer> renderer_;
 };
 DDE_NODE(AvatarRender, AvatarRenderNode);
@@ -168,7 +166,7 @@ class OverlayNode : public Node {
   std::string nodeName_, path_;
   double videoFps_ = 30;
   bool window_ = false;
-  std::unique_ptr<face::FaceModel> model_;
+  std::shared_ptr<const face::FaceModel> model_;
   std::unique_ptr<OverlayDrawer> drawer_;
   cv::VideoWriter writer_;
   cv::Size videoSize_;
