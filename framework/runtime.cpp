@@ -158,12 +158,12 @@ class GraphRunner::Impl {
     bool loop = false;              // a loop edge: exactly the previous frame's value
     int offset = 0;                 // main path: index in the (joined) frame's packets
     Overwrite* latest = nullptr;    // back edge: the producer's latest value
-    int producer = -1, port = -1;   // back edge: where it comes from (feedback_delay > 0)
+    int producer = -1, port = -1;   // loop, or back edge with feedback_delay: where it comes from
     int reader = -1;                // back edge: this slot's index among the port's readers
   };
 
-  // With feedback_delay > 0 or a loop edge, a producer of back edges keeps what it emitted by frame and how
-  // far it has got: every frame below `handled` is done.
+  // A producer of a loop edge (or, with feedback_delay > 0, of a back edge) keeps what it
+  // emitted by frame and how far it has got: every frame below `handled` is done.
   struct FeedbackHistory {
     std::mutex mutex;
     std::condition_variable advanced;
