@@ -4,9 +4,8 @@
 //
 // The paper solves u (fixed f and shapes), then f (Eq. 11, closed form), then re-fits the
 // shapes, once per step. Taken literally that cannot converge: with the poses fixed, Eq. 11
-// returns the f they were fitted with, and u alone absorbs the focal error (measured on
-// tests/adaptation's sequence, starting 30% off: f stopped 22% off, the identity error grew
-// 3x). f is told apart only by perspective, and the identity's depth, the faces' distances and
+// returns the f they were fitted with, and u alone absorbs the focal error (docs/tuning.md).
+// f is told apart only by perspective, and the identity's depth, the faces' distances and
 // f trade against each other along a long, flat valley that alternating blocks crawl along.
 // So each step solves them together: Levenberg-Marquardt on
 //
@@ -17,8 +16,7 @@
 // keyframes' blocks (cost linear in the keyframes) — in `rounds` rounds that each first
 // re-bind the contour landmarks to the nearest silhouette point (fitting's sliding contour).
 // Each translation is solved for as (t_x/t_z, t_y/t_z, log(t_z/f)), which makes the valley a
-// straight line (measured before the re-fit was added: f ended 0.1% off, with t solved for
-// directly 0.5-4.5% off depending on the stopping rule).
+// straight line.
 // Then, as the paper, every keyframe's P is re-fitted under the new (u, f) with
 // fitting::Fitter::fitShape and fitting's own priors, so that the vectors the selector gets
 // back compare with the tracker's. σ is the landmark noise, so σ²|u|² is the N(0, I) prior
@@ -48,26 +46,20 @@ struct AdapterOptions {
   double noisePixels = 0;       // when > 0, σ in pixels instead (e.g. synthetic noise)
   // w_s of the expressions' sparsity prior λ = w_s·σ·|J| in the joint solve, as
   // fitting::FitOptions::expressionSparsity (whose default the re-fit uses). A strong prior
-  // pulls e down and biases f (measured with the earlier σ²·w_s form on tests/adaptation's
-  // sequence: f 5% low at w_s = 100, within 1-2% at 10).
+  // pulls e down and biases f.
   double expressionSparsity = 0.5;
-  // Contour re-selection + joint solve per step, and when a solve stops. Measured on
-  // tests/adaptation's sequence before the re-fit was added (the selector then got the
-  // solve's vectors, 39 keyframes; f at 400 frames, identity error, ms per step): 2 rounds at
-  // 1e-5: 700.7 px, 0.030 cm, 100 ms; 2 at 1e-4: 697 px, 0.035 cm, 66 ms; 1 at 1e-5: 695 px,
-  // 0.038 cm, 71 ms; 2 at 3e-4: 685 px, 0.053 cm, 47 ms.
+  // Contour re-selection + joint solve per step, and when a solve stops (the trade of accuracy
+  // against time per step: docs/tuning.md).
   int rounds = 2;
-  // Levenberg-Marquardt steps per round at most. Measured: on the 75-mode model the solve
-  // rarely meets the tolerance and 30 cost 2.2 s per step with 60 keyframes; on the test
-  // sequence 8, 12, 20 and 30 end within 1% of each other in f.
+  // Levenberg-Marquardt steps per round at most: the solve rarely meets the tolerance, and more
+  // steps cost time without moving f (docs/tuning.md).
   int iterations = 12;
   double relativeTolerance = 1e-5;  // a round ends when a step lowers the energy by less
   // A prior on the focal length, Σ_l σ_l²·((log f − log focalPrior) / focalSpread)², off
   // while focalPrior is 0. The perspective cue is a few pixels, and real landmarks' errors
   // are not independent noise: the model's mismatch pulls f the same way in every keyframe,
-  // so the prior counts once per keyframe and does not fade as they accumulate. Measured on
-  // the sample clips (400 px wide, centre 400 px): f stays at 380-575 px; without a prior it
-  // wandered to 36,000 px (weak perspective) and back to 1,058 px on cap12, 24,637 on cap13.
+  // so the prior counts once per keyframe and does not fade as they accumulate. Without it f
+  // wandered to weak perspective on the sample clips (docs/tuning.md).
   double focalPrior = 0;     // pixels
   double focalSpread = 0.3;  // standard deviation of log f
 };

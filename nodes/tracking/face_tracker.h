@@ -10,10 +10,8 @@
 //   (e, R, t) to its landmarks under (u, f) (fitting::Fitter::fitShape, warm-started).
 // Either way each eye's gaze comes from its pupil (nodes/eyes/gaze.h), and with it the ARKit
 // eyeLook* weights, which landmark fits hold at 0; with an eyelid model each eye's opening is
-// read from its pixels (nodes/eyes/eyelid.h) and sets eyeBlink.
-// Measured on the sample clips (README, models/dde.md): with the DDE source the landmarks are
-// ~3% of the inter-ocular distance from dlib's per-frame landmarks and as steady as them, with
-// the 2D path 6-8% and twice as jittery, so the shipped graphs use Dde.
+// read from its pixels (nodes/eyes/eyelid.h) and sets eyeBlink. The shipped graphs use Dde,
+// the closer and steadier of the two (docs/tuning.md).
 //
 // Track management:
 // - A track starts from a face box (the FaceDetection node's, in the 2D regressor's
@@ -32,18 +30,10 @@
 //   spike in the displacements: the identity of the previous user no longer fits, so the mean
 //   |D| jumps in one frame from its recent median to far above it and stays above it while
 //   the regression takes the new face in. The track then gets a new user number and the mean
-//   identity; adaptation starts over for it. Measured with the DDE source on the first clip
-//   followed by the second (one 2,102-frame video): at the change of person |D| went from
-//   0.040 to 0.086 IOD in one frame (2.1× the median) and stayed above 1.4× for 5 frames; a
-//   head turn raises it as far (to 0.08-0.11) but over 10-20 frames, so the frames before the
-//   jump are already above the median, which the "settled" test tells apart. On the recorded
-//   |D| of two runs the test fired at the cut only for spike 1.6-1.8, settled 1.1-1.25, hold
-//   1.2-1.3 and 4-6 frames. The expression model of 18 Dec jumps as far (2.0-2.1× the median)
-//   but falls back faster (1.4× after 3 frames) from frames whose |D| is noisier; on three
-//   recorded runs it fired at the cut, and only there, for spike 1.6-1.8, settled 1.25-1.35,
-//   hold 1.25-1.3 and 3-4 frames (hold 1.2: 5 frames); the defaults sit in the middle.
-//   Only with the DDE source: the 2D source's |D| is a fit residual
-//   that grows with the pose. A track that starts after one was lost takes over the lost
+//   identity; adaptation starts over for it. A head turn raises |D| as far, but over many
+//   frames, so the frames before the jump are already above the median: the "settled" test
+//   tells the two apart (the thresholds' measurements: docs/tuning.md). Only with the DDE
+//   source: the 2D source's |D| is a fit residual that grows with the pose. A track that starts after one was lost takes over the lost
 //   track's user, identity and |D| history (most often the same person turned away a moment).
 #pragma once
 
@@ -80,7 +70,7 @@ struct FaceTrackerOptions {
   int landmarkGuesses = 5;           // 2D regressor guesses (start of a track, and Cpr2d)
   double initialFocal = 0;           // pixels until adaptation estimates f; 0: the image width
                                      // (a ~53° horizontal field of view, a common webcam)
-  double lostDisplacement = 0.15;    // × inter-ocular distance (measured: 0.02-0.08 on the clips)
+  double lostDisplacement = 0.15;    // × inter-ocular distance (good tracks: 0.02-0.08, docs/tuning.md)
   double lostConfidence = 0.5;       // a track whose confidence is below this ...
   int lostFrames = 2;                // ... for this many frames in a row ends (a new one at once)
   double confirmOverlap = 0.5;       // IoU of landmark and detection box that confirms a track
