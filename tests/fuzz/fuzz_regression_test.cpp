@@ -1,5 +1,5 @@
 // Replays every input the fuzzers ever crashed on (tests/fuzz/regressions/<target>/, one file
-// each, named after what it triggered; pts_reader holds hand-made malformed files) through the same target functions the fuzz programs
+// each, named after what it triggered) through the same target functions the fuzz programs
 // run, so a fixed bug stays fixed in the normal and sanitizer builds. A target fails the test
 // by throwing anything but its parser's documented error, by aborting, or (under ASan/UBSan)
 // with a sanitizer report.
@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <string>
+#include <vector>
 
 #include "framework/binary_io.h"
 #include "framework/graph.h"
@@ -45,7 +47,23 @@ int replay(const std::string& name, int (*target)(const std::uint8_t*, std::size
 }
 
 TEST(FuzzRegressions, GraphLoader) { EXPECT_GE(replay("graph_loader", graphLoader), 1); }
-TEST(FuzzRegressions, PtsReader) { EXPECT_GE(replay("pts_reader", ptsReader), 7); }
+// The .pts reader has no crash on record; malformed files of the kinds a fuzzer finds stand in.
+TEST(FuzzRegressions, PtsReader) {
+  using namespace std::string_literals;
+  const std::vector<std::string> inputs{
+      ""s,                                                      // empty
+      "version: 1\nn_points: 68\n{\n1 2\n3 4\n"s,                 // truncated
+      "version: 1\nn_points: 99999999999999999999\n{\n}\n"s,      // a count past int64
+      "version: 1\nn_points: -3\n{\n}\n"s,                        // a negative count
+      "version: 1\nn_points: 2\n{\n1e999 nan\n-inf 4\n}\n"s,      // non-finite numbers
+      "version: 1\nn_points: 2\n{\n1 2 3\nx y\n}\n"s,             // not numbers
+      "version: 1\n\0n_points: 1\n{\n1 2\n}\n"s,                   // a NUL byte
+  };
+  for (const auto& text : inputs) {
+    SCOPED_TRACE(text);
+    EXPECT_NO_THROW(ptsReader(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+  }
+}
 TEST(FuzzRegressions, FaceModel) { EXPECT_GE(replay("face_model", faceModel), 1); }
 TEST(FuzzRegressions, LandmarkModel) { EXPECT_GE(replay("landmark_model", landmarkModel), 1); }
 TEST(FuzzRegressions, PixelFormat) { EXPECT_GE(replay("pixel_format", pixelFormat), 1); }
