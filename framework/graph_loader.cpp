@@ -40,6 +40,27 @@ struct PortRef {
   std::string node, port;  // full node name
 };
 
+// The graph-level integer keys, as `key: N` in the top-level file or `--set key=N`.
+struct GraphIntKey {
+  const char* name;
+  std::int64_t min, max;
+  int GraphSpec::*field;
+  const char* fileError;
+};
+const GraphIntKey kGraphIntKeys[] = {
+    {"max_in_flight", 1, 100000, &GraphSpec::maxInFlight, "max_in_flight must be a positive integer"},
+    {"feedback_delay", 0, 100000, &GraphSpec::feedbackDelay,
+     "feedback_delay must be an integer in [0, 100000] (frames; 0: the latest value)"},
+};
+
+std::optional<int> graphIntValue(const GraphIntKey& key, const std::string& text) {
+  const auto value = parseParamValue(text, ParamType::Int);
+  if (!value) return std::nullopt;
+  const std::int64_t number = std::get<std::int64_t>(*value);
+  if (number < key.min || number > key.max) return std::nullopt;
+  return static_cast<int>(number);
+}
+
 // What an included subgraph exposes to its includer.
 struct Interface {
   std::map<std::string, std::vector<PortRef>> inputs;
@@ -161,21 +182,12 @@ class GraphLoader {
         error(at(fileName, it->first), "unknown key '" + key + "'" + text::didYouMean(key, topKeys) +
                                            "; a graph has " + text::join(topKeys, ", "));
     }
-    if (const YAML::Node limit = root["max_in_flight"]) {
-      std::string expected;
-      auto value = limit.IsScalar() ? parseParamValue(limit.Scalar(), ParamType::Int, &expected) : std::nullopt;
-      if (!value || std::get<std::int64_t>(*value) < 1)
-        error(at(fileName, limit), "max_in_flight must be a positive integer");
-      else if (topLevel)
-        result_.graph.maxInFlight = static_cast<int>(std::get<std::int64_t>(*value));
-    }
-    if (const YAML::Node delay = root["feedback_delay"]) {
-      std::string expected;
-      auto value = delay.IsScalar() ? parseParamValue(delay.Scalar(), ParamType::Int, &expected) : std::nullopt;
-      if (!value || std::get<std::int64_t>(*value) < 0 || std::get<std::int64_t>(*value) > 100000)
-        error(at(fileName, delay), "feedback_delay must be an integer in [0, 100000] (frames; 0: the latest value)");
-      else if (topLevel)
-        result_.graph.feedbackDelay = static_cast<int>(std::get<std::int64_t>(*value));
+    for (const GraphIntKey& key : kGraphIntKeys) {
+      const YAML::Node node = root[key.name];
+      if (!node) continue;
+      const auto value = node.IsScalar() ? graphIntValue(key, node.Scalar()) : std::nullopt;
+      if (!value) error(at(fileName, node), key.fileError);
+      else if (topLevel) result_.graph.*key.field = *value;
     }
     const YAML::Node nodes = root["nodes"];
     if (!nodes) error(at(fileName, root), "graph has no 'nodes:' list");
@@ -494,17 +506,16 @@ class GraphLoader {
     const auto dot = eq == std::string::npos ? std::string::npos : text.rfind('.', eq);
     if (eq != std::string::npos && dot == std::string::npos) {
       // A graph-level key: max_in_flight=N or feedback_delay=N.
-      const std::string key = text.substr(0, eq);
-      const auto value = parseParamValue(text.substr(eq + 1), ParamType::Int, nullptr);
-      const auto number = value ? std::get<std::int64_t>(*value) : -1;
-      if (key == "max_in_flight" && number >= 1 && number <= 100000)
-        result_.graph.maxInFlight = static_cast<int>(number);
-      else if (key == "feedback_delay" && number >= 0 && number <= 100000)
-        result_.graph.feedbackDelay = static_cast<int>(number);
-      else if (key == "max_in_flight" || key == "feedback_delay")
-        error(where, key + " expects an integer in [" + (key == "max_in_flight" ? "1" : "0") + ", 100000]");
-      else
+      const std::string name = text.substr(0, eq);
+      const auto key = std::find_if(std::begin(kGraphIntKeys), std::end(kGraphIntKeys),
+                                    [&](const GraphIntKey& k) { return name == k.name; });
+      if (key == std::end(kGraphIntKeys)) {
         error(where, "expected NODE.PARAM=VALUE, max_in_flight=N or feedback_delay=N");
+      } else if (const auto value = graphIntValue(*key, text.substr(eq + 1))) {
+        result_.graph.*key->field = *value;
+      } else {
+        error(where, name + " expects an integer in [" + std::to_string(key->min) + ", " + std::to_string(key->max) + "]");
+      }
       return;
     }
     if (eq == std::string::npos || dot == std::string::npos || dot == 0 || dot + 1 == eq) {

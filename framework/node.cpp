@@ -40,6 +40,15 @@ NodeContract& NodeContract::addParam(ParamSpec param) {
   return *this;
 }
 
+namespace {
+// A declared default must be one of the values it allows.
+void checkDefault(const ParamSpec& param) {
+  if (param.defaultValue && param.violation(*param.defaultValue))
+    contractBug("parameter '" + param.name + "': its default " + formatParamValue(*param.defaultValue) + " is not " +
+                param.allowedText());
+}
+}  // namespace
+
 NodeContract& NodeContract::range(std::optional<double> min, std::optional<double> max) {
   if (params_.empty()) contractBug("range() before any parameter");
   ParamSpec& param = params_.back();
@@ -47,9 +56,7 @@ NodeContract& NodeContract::range(std::optional<double> min, std::optional<doubl
     contractBug("parameter '" + param.name + "' is not a number; range() is for numbers");
   param.min = min;
   param.max = max;
-  if (param.defaultValue && param.violation(*param.defaultValue))
-    contractBug("parameter '" + param.name + "': its default " + formatParamValue(*param.defaultValue) + " is not " +
-                param.allowedText());
+  checkDefault(param);
   return *this;
 }
 
@@ -58,9 +65,7 @@ NodeContract& NodeContract::choices(std::vector<std::string> values) {
   ParamSpec& param = params_.back();
   if (param.type != ParamType::String) contractBug("parameter '" + param.name + "' is not a string; choices() is for strings");
   param.choices = std::move(values);
-  if (param.defaultValue && param.violation(*param.defaultValue))
-    contractBug("parameter '" + param.name + "': its default " + formatParamValue(*param.defaultValue) + " is not " +
-                param.allowedText());
+  checkDefault(param);
   return *this;
 }
 

@@ -514,8 +514,8 @@ class GraphRunner::Impl {
       history.advanced.wait_for(lock, std::chrono::milliseconds(20));
     auto& emitted = history.emitted[slot.port];
     const auto after = emitted.upper_bound(target);
-    Packet value = after == emitted.begin() ? Packet{} : std::prev(after)->second;
-    if (exact && (after == emitted.begin() || std::prev(after)->first != target)) value = Packet{};
+    const bool found = after != emitted.begin() && (!exact || std::prev(after)->first == target);
+    Packet value = found ? std::prev(after)->second : Packet{};
     // Forget what no reader can ask for again: reads of frames still in flight reach back at
     // most max_in_flight frames before the oldest frame read last.
     auto& lastRead = history.lastRead[slot.port];

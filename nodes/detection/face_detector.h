@@ -41,6 +41,8 @@ class FaceDetector {
   // Faces in an 8-bit BGR or grayscale image, largest first. Not thread-safe (OpenCV's
   // detectors keep state between calls): one detector per thread.
   virtual std::vector<DetectedFace> detect(const cv::Mat& image) const = 0;
+  // Whether detect() works on gray levels (a BGR image is converted first).
+  virtual bool readsGray() const { return false; }
 };
 
 enum class DetectorKind { YuNet, ViolaJones };
@@ -85,6 +87,7 @@ class ViolaJonesDetector : public FaceDetector {
   explicit ViolaJonesDetector(const std::filesystem::path& cascade = defaultCascadePath(),
                               ViolaJonesSettings settings = {});
   std::vector<DetectedFace> detect(const cv::Mat& image) const override;
+  bool readsGray() const override { return true; }
 
  private:
   mutable cv::CascadeClassifier cascade_;  // detectMultiScale is not const in OpenCV

@@ -29,8 +29,7 @@ std::filesystem::path defaultModelPath() {
 std::filesystem::path defaultIctFolder() { return dde::dataDir() / "ict-face-model"; }
 
 std::shared_ptr<const FaceModel> sharedFaceModel(const std::filesystem::path& path) {
-  return sharedFile<FaceModel>(path.empty() ? defaultModelPath() : path,
-                               [](const std::filesystem::path& file) { return FaceModel::load(file); });
+  return sharedFile<FaceModel>(path.empty() ? defaultModelPath() : path, &FaceModel::load);
 }
 
 int FaceModel::expressionIndex(const std::string& name) const {

@@ -5,6 +5,8 @@
 
 #include <Eigen/Dense>
 
+#include "framework/shared_file.h"
+
 namespace dde::regression {
 
 namespace {
@@ -188,6 +190,10 @@ void LandmarkModel2d::save(const std::filesystem::path& file) const {
   regressor.save(out);
   putMapping(out, yunetMapping);
   writeBinaryFile(file, kFileFormat, out.bytes());
+}
+
+std::shared_ptr<const LandmarkModel2d> LandmarkModel2d::shared(const std::filesystem::path& file) {
+  return sharedFile<LandmarkModel2d>(file, &LandmarkModel2d::load);
 }
 
 LandmarkModel2d LandmarkModel2d::load(const std::filesystem::path& file) {

@@ -84,6 +84,8 @@ class LandmarkModel2d {
   void save(const std::filesystem::path& file) const;
   // Throws BinaryFileError naming the file when it is missing, corrupt or of another version.
   static LandmarkModel2d load(const std::filesystem::path& file);
+  // load(), once for every node that names the file (framework/shared_file.h).
+  static std::shared_ptr<const LandmarkModel2d> shared(const std::filesystem::path& file);
 };
 
 // Coordinate-wise median of shape vectors (ESR's combination of several guesses).

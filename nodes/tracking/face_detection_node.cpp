@@ -11,7 +11,6 @@
 //   YAML: - {name: detect, type: FaceDetection, params: {max_faces: 1}}
 //         edges: source.FRAME -> detect.FRAME; back: track.TRACKS -> detect.TRACKS
 #include "framework/node.h"
-#include "framework/shared_file.h"
 #include "nodes/capture/frame.h"
 #include "nodes/detection/face_detector.h"
 #include "nodes/regression/landmark_model_2d.h"
@@ -49,10 +48,8 @@ class FaceDetectionNode : public Node {
     if (!detector) throw std::runtime_error("detector: expected yunet or viola-jones, got '" + kind + "'");
     const std::string landmarkModel = params.get<std::string>("landmark_model");
     // Held while the node lives, so the tracker naming the same file shares this copy.
-    landmarkModel_ = sharedFile<regression::LandmarkModel2d>(
-        landmarkModel, [](const std::filesystem::path& file) { return regression::LandmarkModel2d::load(file); });
-    kind_ = *detector;
-    mapping_ = kind_ == detection::DetectorKind::YuNet ? landmarkModel_->yunetMapping : landmarkModel_->violaJonesMapping;
+    landmarkModel_ = regression::LandmarkModel2d::shared(landmarkModel);
+    mapping_ = *detector == detection::DetectorKind::YuNet ? landmarkModel_->yunetMapping : landmarkModel_->violaJonesMapping;
     if (!mapping_.calibrated)
       throw std::runtime_error(landmarkModel + " has no " + kind + " box mapping: run dde train --config "
                                "models/cpr2d.yaml --out " + landmarkModel + " --calibrate-only");
@@ -65,7 +62,7 @@ class FaceDetectionNode : public Node {
     FaceDetections out;
     out.searched = tracked == 0 || frame.index % interval_ == 0;
     if (out.searched) {
-      std::vector<detection::DetectedFace> faces = detector_->detect(kind_ == detection::DetectorKind::ViolaJones ? frame.grayImage() : frame.image);  // the largest first
+      std::vector<detection::DetectedFace> faces = detector_->detect(detector_->readsGray() ? frame.grayImage() : frame.image);  // the largest first
       if (static_cast<std::int64_t>(faces.size()) > maxFaces_) faces.resize(static_cast<std::size_t>(maxFaces_));
       for (const detection::DetectedFace& face : faces) out.boxes.push_back(mapping_.toLandmarkBox(face.box));
     }
@@ -74,7 +71,6 @@ class FaceDetectionNode : public Node {
 
  private:
   std::int64_t maxFaces_ = 1, interval_ = 15;
-  detection::DetectorKind kind_ = detection::DetectorKind::YuNet;
   std::shared_ptr<const regression::LandmarkModel2d> landmarkModel_;
   regression::DetectorBoxMapping mapping_;
   std::unique_ptr<detection::FaceDetector> detector_;

@@ -7,7 +7,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include "framework/node.h"
-#include "framework/shared_file.h"
 #include "nodes/adaptation/adaptation_packets.h"
 #include "nodes/capture/frame.h"
 #include "nodes/tracking/face_tracker.h"
@@ -72,9 +71,7 @@ class FaceTrackerNode : public Node {
     } else {  // cpr2d (the parameter's choices)
       options.source = LandmarkSource::Cpr2d;
     }
-    landmarks_ = sharedFile<regression::LandmarkModel2d>(
-        params.get<std::string>("landmark_model"),
-        [](const std::filesystem::path& file) { return regression::LandmarkModel2d::load(file); });
+    landmarks_ = regression::LandmarkModel2d::shared(params.get<std::string>("landmark_model"));
     options.maxFaces = static_cast<int>(params.get<std::int64_t>("max_faces"));
     const auto guesses = params.get<std::int64_t>("guesses");
     options.guesses = guesses > 0 ? static_cast<int>(guesses) : -1;

@@ -141,14 +141,18 @@ TEST(Runtime, InputsFromTwoNodesAreJoinedByTimestamp) {
   EXPECT_EQ(atSink.ints(), expected);
 }
 
-TEST(Runtime, BackEdgeDeliversTheLatestValueWithoutBlocking) {
+// COUNT frames through fb to a sink; fb's output also feeds an async Sleep of DELAY_MS whose
+// result comes back to fb.FEEDBACK over a back edge. HEADER holds graph-level keys.
+RunResult runFeedbackGraph(const std::string& header, int count, int delayMs, Recorder& frames, Recorder& feedback) {
   TempDir dir;
+  const std::string n = std::to_string(count);
   const auto file = dir.write("g.yaml",
-                              "nodes:\n"
-                              "  - {name: source, type: Counter, params: {count: 400, rate: 1000}}\n"
+                              header + "nodes:\n"
+                              "  - {name: source, type: Counter, params: {count: " + n + ", rate: 1000}}\n"
                               "  - {name: fb, type: TestFeedback}\n"
-                              "  - {name: slow, type: Sleep, async: true, queue: 1, params: {delay_ms: 20}}\n"
-                              "  - {name: sink, type: Count, params: {expect: 400, print: false}}\n"
+                              "  - {name: slow, type: Sleep, async: true, queue: 1, params: {delay_ms: " +
+                                  std::to_string(delayMs) + "}}\n"
+                              "  - {name: sink, type: Count, params: {expect: " + n + ", print: false}}\n"
                               "edges:\n"
                               "  - source.OUT -> fb.IN\n"
                               "  - fb.OUT -> sink.IN\n"
@@ -156,10 +160,14 @@ TEST(Runtime, BackEdgeDeliversTheLatestValueWithoutBlocking) {
                               "  - back: slow.OUT -> fb.FEEDBACK\n");
   const GraphSpec graph = mustLoad(file);
   GraphRunner runner(graph);
-  Recorder frames, feedback;
   runner.observeInput("fb", "IN", frames.observer());
   runner.observeInput("fb", "FEEDBACK", feedback.observer());
-  const RunResult result = runner.run();
+  return runner.run();
+}
+
+TEST(Runtime, BackEdgeDeliversTheLatestValueWithoutBlocking) {
+  Recorder frames, feedback;
+  const RunResult result = runFeedbackGraph("", 400, 20, frames, feedback);
   ASSERT_TRUE(result.ok) << result.error;
   ASSERT_EQ(frames.packets.size(), 400u);
   ASSERT_EQ(feedback.packets.size(), 400u);  // one read per frame, present or not
@@ -221,28 +229,10 @@ TEST(Runtime, LoopEdgeDeliversThePreviousFramesValue) {
 }
 
 TEST(Runtime, FeedbackDelayDeliversExactlyTheValueOfFrameTMinusN) {
-  TempDir dir;
   // A learner slower than the main path, 4 frames in flight: at frame t the back edge must
   // carry what the learner made of frame t-3, whatever the timing, and no input is dropped.
-  const auto file = dir.write("g.yaml",
-                              "max_in_flight: 4\n"
-                              "feedback_delay: 3\n"
-                              "nodes:\n"
-                              "  - {name: source, type: Counter, params: {count: 60, rate: 1000}}\n"
-                              "  - {name: fb, type: TestFeedback}\n"
-                              "  - {name: slow, type: Sleep, async: true, queue: 1, params: {delay_ms: 5}}\n"
-                              "  - {name: sink, type: Count, params: {expect: 60, print: false}}\n"
-                              "edges:\n"
-                              "  - source.OUT -> fb.IN\n"
-                              "  - fb.OUT -> sink.IN\n"
-                              "  - fb.OUT -> slow.IN\n"
-                              "  - back: slow.OUT -> fb.FEEDBACK\n");
-  const GraphSpec graph = mustLoad(file);
-  GraphRunner runner(graph);
   Recorder frames, feedback;
-  runner.observeInput("fb", "IN", frames.observer());
-  runner.observeInput("fb", "FEEDBACK", feedback.observer());
-  const RunResult result = runner.run();
+  const RunResult result = runFeedbackGraph("max_in_flight: 4\nfeedback_delay: 3\n", 60, 5, frames, feedback);
   ASSERT_TRUE(result.ok) << result.error;
   ASSERT_EQ(frames.packets.size(), 60u);
   ASSERT_EQ(feedback.packets.size(), 60u);

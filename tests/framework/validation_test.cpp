@@ -87,49 +87,32 @@ TEST(Validation, StructureMistakes) {
 
 TEST(Validation, BackEdgesBreakCyclesAndAsyncOutputsMustBeBackEdges) {
   TempDir dir;
-  const std::string nodes =
-      "nodes:\n"
-      "  - {name: src, type: Counter}\n"
-      "  - {name: fb, type: TestFeedback}\n"
-      "  - {name: slow, type: Sleep, async: true}\n"
-      "  - {name: sink, type: Count}\n";
-  const auto good = dir.write("good.yaml", nodes +
-                                               "edges:\n"
-                                               "  - src.OUT -> fb.IN\n"
-                                               "  - fb.OUT -> sink.IN\n"
-                                               "  - fb.OUT -> slow.IN\n"
-                                               "  - back: slow.OUT -> fb.FEEDBACK\n");
-  const auto loaded = loadGraph(good);
+  // src -> fb -> sink, fb -> slow (async), and LAST_EDGE to close the loop.
+  const auto graphWith = [&](const std::string& name, const std::string& lastEdge) {
+    return dir.write(name,
+                     "nodes:\n"
+                     "  - {name: src, type: Counter}\n"
+                     "  - {name: fb, type: TestFeedback}\n"
+                     "  - {name: slow, type: Sleep, async: true}\n"
+                     "  - {name: sink, type: Count}\n"
+                     "edges:\n"
+                     "  - src.OUT -> fb.IN\n"
+                     "  - fb.OUT -> sink.IN\n"
+                     "  - fb.OUT -> slow.IN\n"
+                     "  - " + lastEdge + "\n");
+  };
+  const auto loaded = loadGraph(graphWith("good.yaml", "back: slow.OUT -> fb.FEEDBACK"));
   EXPECT_EQ(errorLines(loaded, dir.path()), Lines{});
   ASSERT_EQ(loaded.graph.edges.size(), 4u);
   EXPECT_TRUE(loaded.graph.edges[3].back);
 
-  const auto bad = dir.write("bad.yaml", nodes +
-                                             "edges:\n"
-                                             "  - src.OUT -> fb.IN\n"
-                                             "  - fb.OUT -> sink.IN\n"
-                                             "  - fb.OUT -> slow.IN\n"
-                                             "  - slow.OUT -> fb.FEEDBACK\n");
-  EXPECT_EQ(errorLines(loadGraph(bad), dir.path()),
+  EXPECT_EQ(errorLines(loadGraph(graphWith("bad.yaml", "slow.OUT -> fb.FEEDBACK")), dir.path()),
             Lines{"bad.yaml:10:5: edge from async node 'slow' must be a back edge ('back: ...'): async outputs arrive at "
                   "their own pace"});
-
-  const auto loopFromAsync = dir.write("loop.yaml", nodes +
-                                                        "edges:\n"
-                                                        "  - src.OUT -> fb.IN\n"
-                                                        "  - fb.OUT -> sink.IN\n"
-                                                        "  - fb.OUT -> slow.IN\n"
-                                                        "  - loop: slow.OUT -> fb.FEEDBACK\n");
-  EXPECT_EQ(errorLines(loadGraph(loopFromAsync), dir.path()),
+  EXPECT_EQ(errorLines(loadGraph(graphWith("loop.yaml", "loop: slow.OUT -> fb.FEEDBACK")), dir.path()),
             Lines{"loop.yaml:10:11: loop edge from async node 'slow': a loop waits for the previous frame's value, an "
                   "async node's results take a back edge"});
-  const auto loop = dir.write("self.yaml", nodes +
-                                               "edges:\n"
-                                               "  - src.OUT -> fb.IN\n"
-                                               "  - fb.OUT -> sink.IN\n"
-                                               "  - fb.OUT -> slow.IN\n"
-                                               "  - loop: fb.OUT -> fb.FEEDBACK\n");
-  const auto looped = loadGraph(loop);
+  const auto looped = loadGraph(graphWith("self.yaml", "loop: fb.OUT -> fb.FEEDBACK"));
   ASSERT_EQ(errorLines(looped, dir.path()), Lines{});
   EXPECT_TRUE(looped.graph.edges[3].back && looped.graph.edges[3].loop);
   EXPECT_NE(toDot(looped.graph).find("style=dotted"), std::string::npos);
