@@ -8,18 +8,33 @@ max_in_flight: 2                # live input: keep latency low rather than queue
 nodes:
   - {name: camera, type: V4L2Capture, params: {device: /dev/video0, width: 640, height: 480, fps: 30}}
   - {name: detect, type: FaceDetection, params: {max_faces: 1}}
-  - {name: track, type: FaceTracker, params: {regressor: dde, max_faces: 1}}
+  - {name: start, type: TrackStart, params: {max_faces: 1}}
+  - {name: regress, type: DdeRegression}
+  - {name: post, type: PostProcessing}
+  - {name: check, type: TrackCheck}
+  - {name: eyes, type: EyeReading}
+  - {name: select, type: FrameSelection}
   - {name: adapt, type: DemAdaptation, async: true}
   - {name: smooth, type: OneEuroFilter}
   - {name: record, type: JsonlRecorder, params: {path: out/webcam.jsonl}}
   - {name: vmc, type: VmcSender, params: {host: 127.0.0.1, port: 39539}}
 edges:
   - camera.FRAME -> detect.FRAME
-  - camera.FRAME -> track.FRAME
-  - detect.FACES -> track.FACES
-  - back: track.TRACKS -> detect.TRACKS
-  - track.KEYFRAMES -> adapt.KEYFRAMES
-  - back: adapt.CALIBRATION -> track.CALIBRATION
-  - track.TRACKS -> smooth.TRACKS
+  - camera.FRAME -> start.FRAME
+  - detect.FACES -> start.FACES
+  - loop: check.TRACKS -> start.PREVIOUS
+  - back: adapt.CALIBRATION -> start.CALIBRATION
+  - camera.FRAME -> regress.FRAME
+  - start.TRACKS -> regress.TRACKS
+  - regress.TRACKS -> post.TRACKS
+  - camera.FRAME -> check.FRAME
+  - post.TRACKS -> check.TRACKS
+  - back: check.TRACKS -> detect.TRACKS
+  - camera.FRAME -> eyes.FRAME
+  - check.TRACKS -> eyes.TRACKS
+  - eyes.TRACKS -> select.TRACKS
+  - select.KEYFRAMES -> adapt.KEYFRAMES
+  - back: adapt.CALIBRATION -> select.CALIBRATION
+  - select.TRACKS -> smooth.TRACKS
   - smooth.TRACKS -> record.TRACKS
   - smooth.TRACKS -> vmc.TRACKS

@@ -1,15 +1,15 @@
 // FaceDetection: face boxes, only when they are needed (paper §4.2: detection for the first
 // frame and a lost track), by YuNet (default) or Viola-Jones (nodes/detection/face_detector.h).
-// It learns what the tracker tracks over a back edge and searches on every frame while no face
-// is tracked (a lost track is re-acquired on the next frame), and every `interval` frames
-// while some are (15 frames is half a second at 30 fps): for a new user entering, and for a
-// track that slid off its face without being lost (the tracker restarts a track that a box
-// overlaps by less than 0.5 IoU, FaceTracker::track). Boxes are mapped to the 2D regressor's
+// It learns what the tracker tracks over a back edge (TrackCheck's output) and searches on
+// every frame while no face is tracked (a lost track is re-acquired on the next frame), and
+// every `interval` frames while some are (15 frames is half a second at 30 fps): for a new
+// user entering, and for a track that slid off its face without being lost (TrackStart
+// restarts a track that a box overlaps by less than 0.5 IoU). Boxes are mapped to the 2D regressor's
 // landmark-box convention by the centre shift and size ratio `dde train` learnt for the
 // detector (on turned heads a better start than placing the mean shape on YuNet's five
 // points: README).
 //   YAML: - {name: detect, type: FaceDetection, params: {max_faces: 1}}
-//         edges: source.FRAME -> detect.FRAME; back: track.TRACKS -> detect.TRACKS
+//         edges: source.FRAME -> detect.FRAME; back: check.TRACKS -> detect.TRACKS
 #include "framework/node.h"
 #include "nodes/capture/frame.h"
 #include "nodes/detection/face_detector.h"

@@ -1,12 +1,15 @@
 // The tracker's result per frame: every tracked face with its 2D landmarks, head pose,
-// camera focal length and ARKit blendshape weights. Produced by post-processing, consumed by
-// recorders, visualisation and streaming nodes.
+// camera focal length and ARKit blendshape weights. What flows between the tracker's stage
+// nodes (TrackStart -> regression -> PostProcessing -> TrackCheck -> EyeReading ->
+// FrameSelection) and what recorders, visualisation and streaming nodes consume, so the output
+// of any stage can be recorded, drawn or smoothed.
 #pragma once
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -14,6 +17,8 @@
 #include "nodes/face_model/arkit.h"
 
 namespace dde::tracking {
+
+struct TrackState;  // the stages' own state of a face (track_state.h); outputs ignore it
 
 inline constexpr int kLandmarkCount = 68;
 using Landmarks2d = Eigen::Matrix<double, kLandmarkCount, 2>;  // row k = (x, y) pixels
@@ -50,6 +55,7 @@ struct FaceTrack {
   // lost_frames frames in a row ends.
   double confidence = 0;
   EyeGaze leftEye, rightEye;         // the subject's left (landmarks 42-47) and right (36-41) eye
+  std::shared_ptr<const TrackState> state;  // set by the tracker's stages for the next one
 };
 
 struct FaceTracks {

@@ -111,7 +111,7 @@ int main(int argc, char** argv) {
   bool outOfRange = false;
 
   dde::GraphRunner runner(loaded.graph);
-  runner.observeInput("track", "FRAME", [&](const dde::Packet& packet) {
+  runner.observeInput("start", "FRAME", [&](const dde::Packet& packet) {
     if (packet.empty()) return;
     const auto index = packet.get<dde::capture::VideoFrame>().index;
     if (index >= 0 && static_cast<std::size_t>(index) < frames) entered[static_cast<std::size_t>(index)] = Clock::now();

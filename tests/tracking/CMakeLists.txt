@@ -23,3 +23,5 @@ dde_test(lost_track_test SOURCES lost_track_test.cpp
 dde_test(slideshow_test SOURCES slideshow_test.cpp
   MODULES dde_core dde_capture dde_tracking dde_adaptation dde_recording dde_output dde_visualization dde_smoothing dde_dataset
   LINK dde_framework dde_reference_compare ${OpenCV_LIBS} LABELS no_sanitizer TIMEOUT 600)
+dde_test(stage_nodes_test SOURCES stage_nodes_test.cpp
+  MODULES dde_core dde_capture dde_tracking dde_adaptation LINK dde_framework dde_dataset ${OpenCV_LIBS} TIMEOUT 300)

@@ -1,0 +1,128 @@
+// EyeReading: what the paper does not do, the eyes. Each eye's gaze from its pupil
+// (nodes/eyes/gaze.h), placed by the frame's model points and landmarks, gives the ARKit
+// eyeLook* weights (landmark fits hold them at 0); with an eyelid model each eye's opening is
+// read from its pixels (nodes/eyes/eyelid.h) and sets eyeBlink, since the regressed lid
+// landmarks hardly move on a blink. eyeBlink is where the measured opening lies between the
+// user model's own openings with that eye's blink at 0 and at 1 (the frame's other weights
+// and pose). The measurement's bias differs between a person's two eyes (by 0.04 on
+// cap12_edit, where the model's eyes are alike), so each eye's opening is divided by its share
+// of the two eyes' median ratios to the model over the last opening_history frames of the
+// user; the common level, which drifts with the eyes (MediaPipe's blink rises from 0.05 to
+// 0.14 over cap12_edit), stays.
+//   YAML: - {name: eyes, type: EyeReading}
+//         edges: source.FRAME -> eyes.FRAME; check.TRACKS -> eyes.TRACKS
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <map>
+
+#include "framework/node.h"
+#include "nodes/capture/frame.h"
+#include "nodes/eyes/eyelid.h"
+#include "nodes/eyes/gaze.h"
+#include "nodes/eyes/pupil.h"
+#include "nodes/face_model/face_model.h"
+#include "nodes/tracking/track_state.h"
+
+namespace dde::tracking {
+namespace {
+
+double median(std::deque<double> values) {
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
+class EyeReadingNode : public Node {
+ public:
+  static void contract(NodeContract& c) {
+    c.summary("the eyes: gaze (eyeLook*) from the pupils, eyeBlink from the lids' pixels")
+        .input<capture::VideoFrame>("FRAME", "the video frames")
+        .input<FaceTracks>("TRACKS", "the tracked faces")
+        .output<FaceTracks>("TRACKS", "the faces with their eyes' gaze, opening and eyeLook*/eyeBlink weights")
+        .param<std::string>("eyelid_model", "models/eyelids.bin",
+                            "the eye-opening regressor that sets eyeBlink from the eyes' pixels; empty: eyeBlink "
+                            "from the expression")
+        .param<std::string>("face_model", "", "the face model file; empty: the one dde model build wrote")
+        .param<std::int64_t>("opening_history", 1800, "frames of measured / model lid opening that balance the eyes")
+        .range(1, 1000000);
+  }
+
+  void open(const NodeParams& params) override {
+    faceModel_ = face::sharedFaceModel(params.get<std::string>("face_model"));
+    blink_ = {faceModel_->expressionIndex("eyeBlink_L"), faceModel_->expressionIndex("eyeBlink_R")};
+    arkitBlink_ = {face::arkitIndex("eyeBlinkLeft"), face::arkitIndex("eyeBlinkRight")};
+    history_ = static_cast<int>(params.get<std::int64_t>("opening_history"));
+    const std::string eyelidPath = params.get<std::string>("eyelid_model");
+    if (!eyelidPath.empty()) eyelids_ = std::make_unique<eyes::EyelidModel>(eyes::EyelidModel::load(eyelidPath));
+  }
+
+  void process(ProcessContext& ctx) override {
+    const cv::Mat gray = ctx.get<capture::VideoFrame>("FRAME").grayImage();
+    FaceTracks out = ctx.get<FaceTracks>("TRACKS");
+    std::map<int, Ratios> kept;
+    for (FaceTrack& face : out.faces) {
+      if (!face.state || !face.state->evaluator)
+        throw std::invalid_argument("face " + std::to_string(face.id) + " has no tracker state: connect the "
+                                    "tracker's stages (TrackStart, a regression) here");
+      Ratios& ratios = kept[face.id];
+      if (auto known = ratios_.find(face.id); known != ratios_.end() && known->second.user == face.user)
+        ratios = std::move(known->second);
+      ratios.user = face.user;
+      read(gray, face, ratios);
+    }
+    ratios_ = std::move(kept);
+    ctx.emit("TRACKS", std::move(out));
+  }
+
+ private:
+  struct Ratios {  // a user's measured / model lid openings, left and right eye
+    std::uint64_t user = 0;
+    std::array<std::deque<double>, 2> eyes;
+  };
+
+  void read(const cv::Mat& gray, FaceTrack& face, Ratios& ratios) const {
+    const TrackState& state = *face.state;
+    const ShapeVector& shape = state.shape;
+    const Eigen::Matrix2Xd points = face.landmarks.transpose();
+    const Eigen::Matrix3Xd modelPoints = state.evaluator->modelPoints(shape.expression, state.bindings);
+    face.leftEye = eyes::locateGaze(gray, points, true, shape.pose, state.camera, modelPoints);
+    face.rightEye = eyes::locateGaze(gray, points, false, shape.pose, state.camera, modelPoints);
+    eyes::eyeLookWeights(face.leftEye, face.rightEye, face.blendshapes);
+    if (!eyelids_) return;
+    std::array<double, 2> open{}, shut{};
+    for (const int side : {0, 1}) {
+      const bool left = side == 0;
+      EyeGaze& eye = left ? face.leftEye : face.rightEye;
+      eye.opening = eyelids_->opening(gray, eyes::eyeLandmarks(points, left), left);
+      auto modelOpening = [&](double weight) {
+        Eigen::VectorXd e = shape.expression;
+        e[blink_[side]] = weight;
+        return eyes::landmarkOpening(
+            eyes::eyeLandmarks(state.evaluator->evaluate(e, shape.pose, state.camera, &state.bindings).image, left));
+      };
+      open[side] = modelOpening(0), shut[side] = modelOpening(1);
+      if (!eye.opening || !(open[side] > 1e-6)) continue;
+      std::deque<double>& history = ratios.eyes[side];
+      history.push_back(*eye.opening / open[side]);
+      if (static_cast<int>(history.size()) > history_) history.pop_front();
+    }
+    const bool balanced = std::min(ratios.eyes[0].size(), ratios.eyes[1].size()) >= 30;
+    const double left = balanced ? median(ratios.eyes[0]) : 1.0, right = balanced ? median(ratios.eyes[1]) : 1.0;
+    const std::array<double, 2> share{std::sqrt(left / right), std::sqrt(right / left)};
+    for (const int side : {0, 1}) {
+      const EyeGaze& eye = side == 0 ? face.leftEye : face.rightEye;
+      if (eye.opening)
+        face.blendshapes[arkitBlink_[side]] = eyes::blinkWeight(*eye.opening / share[side], open[side], shut[side]);
+    }
+  }
+
+  std::shared_ptr<const face::FaceModel> faceModel_;
+  std::unique_ptr<eyes::EyelidModel> eyelids_;
+  std::array<int, 2> blink_{}, arkitBlink_{};  // eyeBlink in e and in the ARKit weights, left / right
+  int history_ = 1800;
+  std::map<int, Ratios> ratios_;  // by track id
+};
+DDE_NODE(EyeReading, EyeReadingNode);
+
+}  // namespace
+}  // namespace dde::tracking

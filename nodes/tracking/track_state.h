@@ -1,0 +1,67 @@
+// What the tracker's stage nodes pass each other about a face, beside the public FaceTrack:
+// the user's identity, the shape vectors of this frame and the two before, and what track
+// management remembers. TrackStart seeds it from the previous frame's TrackCheck output (a
+// loop edge), the regression and PostProcessing nodes set the shape, TrackCheck judges it.
+// Each stage copies the state it changes (packets are shared and never modified).
+#pragma once
+
+#include <deque>
+#include <memory>
+#include <optional>
+
+#include <opencv2/core.hpp>
+
+#include "nodes/face_model/arkit.h"
+#include "nodes/face_model/face_model.h"
+#include "nodes/face_model/landmarks.h"
+#include "nodes/fitting/fitting.h"
+#include "nodes/tracking/face_track.h"
+#include "nodes/tracking/shape_vector.h"
+
+namespace dde::tracking {
+
+struct TrackState {
+  face::Camera camera;                                       // this frame's focal length and principal point
+  int calibrationSteps = 0;                                  // adaptation steps behind the identity
+  std::shared_ptr<const face::FaceModel> model;              // the evaluator's, kept while packets hold it
+  std::shared_ptr<const face::LandmarkEvaluator> evaluator;  // B(u) of the user's identity
+  std::optional<ShapeVector> previous, beforePrevious;       // the final P of the two frames before
+  std::optional<fitting::ShapeFit> previousFit;              // Cpr2dRegression's warm start
+  ShapeVector shape;                                         // this frame's P: regressed, then post-processed
+  face::LandmarkBindings bindings;                           // the contour's vertices under the regressed P
+  // Whether D is the DDE regression's (a new user shows as a spike in it) or a fit's residual,
+  // which grows with the head's pose.
+  bool regressedDisplacements = true;
+  // Track management (TrackCheck):
+  bool started = false;                    // past its first frame
+  int doubtfulFrames = 0;                  // frames in a row below lost_confidence
+  std::deque<double> displacementHistory;  // mean |D| / eye-corner distance per frame
+  int spikeFrames = 0;                     // frames of a |D| spike so far
+  double spikeBase = 0;                    // the median |D| before it
+  bool newUser = false;                    // someone else sat down: TrackStart starts a new user next frame
+};
+
+inline constexpr int kLeftEyeOuter = 45, kRightEyeOuter = 36;
+
+inline double interOcular(const Eigen::Matrix2Xd& points) {
+  return (points.col(kLeftEyeOuter) - points.col(kRightEyeOuter)).norm();
+}
+
+inline cv::Rect2d boxOf(const Eigen::Matrix2Xd& points) {
+  const Eigen::Vector2d low = points.rowwise().minCoeff(), high = points.rowwise().maxCoeff();
+  return {low.x(), low.y(), high.x() - low.x(), high.y() - low.y()};
+}
+
+// The face's state, for a stage to change: a copy of what it received.
+inline std::shared_ptr<TrackState> editState(const FaceTrack& face) {
+  return std::make_shared<TrackState>(face.state ? *face.state : TrackState{});
+}
+
+// Sets the shape vector's pose and ARKit weights on the public face (landmarks stay as they are).
+inline void publishShape(FaceTrack& face, const ShapeVector& shape, const face::ArkitMapping& arkit) {
+  face.rotation = shape.pose.rotation;
+  face.translation = shape.pose.translation;
+  face.blendshapes = arkit.toArkit(shape.expression);
+}
+
+}  // namespace dde::tracking
