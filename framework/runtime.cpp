@@ -155,15 +155,15 @@ class GraphRunner::Impl {
   struct InputSlot {
     bool connected = false;
     bool back = false;
-    bool loop = false;              // a loop edge: exactly the previous frame's value
-    int offset = 0;                 // main path: index in the (joined) frame's packets
+    bool loop = false;              // a loop edge: exactly the previous frame's value, joined in
+    int offset = 0;                 // main path and loop: index in the (joined) frame's packets
     Overwrite* latest = nullptr;    // back edge: the producer's latest value
-    int producer = -1, port = -1;   // loop, or back edge with feedback_delay: where it comes from
+    int producer = -1, port = -1;   // back edge with feedback_delay: where it comes from
     int reader = -1;                // back edge: this slot's index among the port's readers
   };
 
-  // A producer of a loop edge (or, with feedback_delay > 0, of a back edge) keeps what it
-  // emitted by frame and how far it has got: every frame below `handled` is done.
+  // With feedback_delay > 0, a producer of a back edge keeps what it emitted by frame and how
+  // far it has got: every frame below `handled` is done.
   struct FeedbackHistory {
     std::mutex mutex;
     std::condition_variable advanced;
@@ -177,14 +177,16 @@ class GraphRunner::Impl {
     const NodeSpec* spec = nullptr;
     const NodeContract* contract = nullptr;
     std::unique_ptr<Node> impl;
-    std::vector<int> producers;  // distinct main-path producers, in join order
+    std::vector<int> producers;      // distinct main-path producers, in join order
+    std::vector<int> loopProducers;  // distinct producers of its loop edges, joined after them
     std::vector<InputSlot> inputs;
     std::vector<std::vector<Observer>> observers;
     bool observed = false;
     std::mutex observerMutex;
     std::vector<Overwrite*> backOutputs;  // per output port: the overwrite_node its back edges read
-    std::unique_ptr<FeedbackHistory> feedback;  // the node feeds a loop edge, or back edges with feedback_delay > 0
+    std::unique_ptr<FeedbackHistory> feedback;  // the node feeds back edges with feedback_delay > 0
     bool terminal = false;
+    bool onLoop = false;  // on a cycle a loop edge closes: runs first (each frame waits for the last)
     flow::receiver<Frame>* entry = nullptr;
     flow::sender<Frame>* exit = nullptr;
     AsyncNode::gateway_type* gateway = nullptr;
@@ -258,8 +260,13 @@ class GraphRunner::Impl {
       RuntimeNode& consumer = nodes_[edge.toNode];
       InputSlot& slot = consumer.inputs[edge.toPort];
       slot.connected = true;
-      slot.back = edge.back;
       slot.loop = edge.loop;
+      slot.back = edge.back && !edge.loop;
+      if (edge.loop) {
+        auto& loops = consumer.loopProducers;
+        if (std::find(loops.begin(), loops.end(), edge.fromNode) == loops.end()) loops.push_back(edge.fromNode);
+        continue;
+      }
       if (edge.back) {
         auto key = std::make_pair(edge.fromNode, edge.fromPort);
         if (!overwrites.count(key)) {
@@ -267,7 +274,7 @@ class GraphRunner::Impl {
           nodes_[edge.fromNode].backOutputs[edge.fromPort] = overwrites[key];
         }
         slot.latest = overwrites[key];
-        if (graph_.feedbackDelay > 0 || edge.loop) {
+        if (graph_.feedbackDelay > 0) {
           RuntimeNode& producer = nodes_[edge.fromNode];
           if (!producer.feedback) {
             producer.feedback = std::make_unique<FeedbackHistory>();
@@ -286,11 +293,14 @@ class GraphRunner::Impl {
       if (std::find(producers.begin(), producers.end(), edge.fromNode) == producers.end())
         producers.push_back(edge.fromNode);
     }
+    // The joined frame holds the main producers' packets, then the loop producers'.
     for (auto& consumer : nodes_) {
       for (const auto& edge : graph_.edges) {
-        if (edge.back || &nodes_[edge.toNode] != &consumer) continue;
+        if ((edge.back && !edge.loop) || &nodes_[edge.toNode] != &consumer) continue;
         int offset = 0;
-        for (int producer : consumer.producers) {
+        if (edge.loop)
+          for (int producer : consumer.producers) offset += static_cast<int>(nodes_[producer].contract->outputs().size());
+        for (int producer : edge.loop ? consumer.loopProducers : consumer.producers) {
           if (producer == edge.fromNode) break;
           offset += static_cast<int>(nodes_[producer].contract->outputs().size());
         }
@@ -307,6 +317,7 @@ class GraphRunner::Impl {
         ++terminalCount_;
       }
 
+    markLoops();
     for (int index : order_) buildNode(nodes_[index]);
     for (int index : order_) connectInputs(nodes_[index]);
 
@@ -319,6 +330,33 @@ class GraphRunner::Impl {
     for (auto& node : nodes_)
       if (node.terminal) flow::make_edge(*node.exit, done);
   }
+
+  // A node on a loop's cycle (from the loop's consumer along main-path edges to its producer)
+  // holds up the next frame while it works, so its tasks go before the others': a tracker's
+  // chain must not wait behind the outputs of the frame before.
+  void markLoops() {
+    const int count = static_cast<int>(nodes_.size());
+    std::vector<std::vector<bool>> reaches(count, std::vector<bool>(count, false));
+    for (int from = 0; from < count; ++from) {
+      std::vector<int> stack{from};
+      reaches[from][from] = true;
+      while (!stack.empty()) {
+        const int node = stack.back();
+        stack.pop_back();
+        for (const auto& edge : graph_.edges)
+          if (!edge.back && edge.fromNode == node && !reaches[from][edge.toNode]) {
+            reaches[from][edge.toNode] = true;
+            stack.push_back(edge.toNode);
+          }
+      }
+    }
+    for (const auto& edge : graph_.edges)
+      if (edge.loop)
+        for (int node = 0; node < count; ++node)
+          if (reaches[edge.toNode][node] && reaches[node][edge.fromNode]) nodes_[node].onLoop = true;
+  }
+
+  static flow::node_priority_t priorityOf(const RuntimeNode& node) { return node.onLoop ? 1 : flow::no_priority; }
 
   void buildNode(RuntimeNode& node) {
     if (node.contract->isSource()) {
@@ -347,10 +385,12 @@ class GraphRunner::Impl {
       std::size_t concurrency = flow::serial;
       if (parallel) concurrency = node.spec->concurrency == 0 ? std::size_t(flow::unlimited) : std::size_t(node.spec->concurrency);
       auto& function = own<flow::function_node<Frame, Frame>>(
-          *flowGraph_, concurrency, [this, &node](const Frame& frame) {
+          *flowGraph_, concurrency,
+          [this, &node](const Frame& frame) {
             const TaskBody body;
             return runNode(node, frame);
-          });
+          },
+          priorityOf(node));
       node.exit = &function;
       body = &function;
     }
@@ -369,24 +409,48 @@ class GraphRunner::Impl {
     }
   }
 
-  // Joins the node's producers pairwise by sequence number into one frame stream.
+  // Joins the node's producers pairwise by sequence number into one frame stream, then each
+  // loop producer's frames shifted one frame on (its frame t − 1 joins frame t; an empty
+  // frame joins frame 0), so a loop edge waits in a join and holds no thread.
   void connectInputs(RuntimeNode& node) {
     if (node.producers.empty()) return;
     flow::sender<Frame>* stream = nodes_[node.producers[0]].exit;
-    for (std::size_t i = 1; i < node.producers.size(); ++i) {
+    auto joinWith = [&](flow::sender<Frame>& more) -> Join& {
       auto& join = own<Join>(*flowGraph_, seqOf, seqOf);
       auto& merge = own<flow::function_node<std::tuple<Frame, Frame>, Frame>>(
-          *flowGraph_, flow::unlimited, [](const std::tuple<Frame, Frame>& pair) {
+          *flowGraph_, flow::unlimited,
+          [](const std::tuple<Frame, Frame>& pair) {
             const TaskBody body;
             Frame merged = std::get<0>(pair);
-            const auto& more = std::get<1>(pair).packets;
-            merged.packets.insert(merged.packets.end(), more.begin(), more.end());
+            const auto& packets = std::get<1>(pair).packets;
+            merged.packets.insert(merged.packets.end(), packets.begin(), packets.end());
             return merged;
-          });
+          },
+          priorityOf(node));
       flow::make_edge(*stream, flow::input_port<0>(join));
-      flow::make_edge(*nodes_[node.producers[i]].exit, flow::input_port<1>(join));
+      flow::make_edge(more, flow::input_port<1>(join));
       flow::make_edge(join, merge);
       stream = &merge;
+      return join;
+    };
+    for (std::size_t i = 1; i < node.producers.size(); ++i) joinWith(*nodes_[node.producers[i]].exit);
+    for (int producer : node.loopProducers) {
+      auto& shift = own<flow::function_node<Frame, Frame>>(
+          *flowGraph_, flow::unlimited,
+          [](const Frame& frame) {
+            const TaskBody body;
+            Frame next;
+            next.seq = frame.seq + 1;
+            next.timestamp = frame.timestamp;
+            next.packets = frame.packets;
+            return next;
+          },
+          priorityOf(node));
+      flow::make_edge(*nodes_[producer].exit, shift);
+      Join& join = joinWith(shift);
+      Frame first;
+      first.packets.resize(nodes_[producer].contract->outputs().size());
+      flow::input_port<1>(join).try_put(first);
     }
     flow::make_edge(*stream, *node.entry);
   }
@@ -442,9 +506,9 @@ class GraphRunner::Impl {
       const InputSlot& slot = node.inputs[p];
       if (!slot.connected) continue;
       if (slot.loop) {
-        inputs[p] = delayedFeedback(slot, frame.seq, 1, true);
+        inputs[p] = frame.packets[slot.offset];
       } else if (slot.back && graph_.feedbackDelay > 0) {
-        inputs[p] = delayedFeedback(slot, frame.seq, static_cast<std::uint64_t>(graph_.feedbackDelay), false);
+        inputs[p] = delayedFeedback(slot, frame.seq, static_cast<std::uint64_t>(graph_.feedbackDelay));
       } else if (slot.back) {
         Packet latest;
         if (slot.latest->try_get(latest)) inputs[p] = latest;
@@ -502,10 +566,9 @@ class GraphRunner::Impl {
     history.advanced.notify_all();
   }
 
-  // The last value the slot's producer emitted for a frame up to SEQ - DELAY (EXACT: for that
-  // frame only), once the producer has handled every frame up to there (a failed or stopped
-  // run stops waiting).
-  Packet delayedFeedback(const InputSlot& slot, std::uint64_t seq, std::uint64_t delay, bool exact) {
+  // The last value the slot's producer emitted for a frame up to SEQ - DELAY, once the
+  // producer has handled every frame up to there (a failed or stopped run stops waiting).
+  Packet delayedFeedback(const InputSlot& slot, std::uint64_t seq, std::uint64_t delay) {
     if (seq < delay) return {};
     const std::uint64_t target = seq - delay;
     FeedbackHistory& history = *nodes_[slot.producer].feedback;
@@ -514,7 +577,7 @@ class GraphRunner::Impl {
       history.advanced.wait_for(lock, std::chrono::milliseconds(20));
     auto& emitted = history.emitted[slot.port];
     const auto after = emitted.upper_bound(target);
-    const bool found = after != emitted.begin() && (!exact || std::prev(after)->first == target);
+    const bool found = after != emitted.begin();
     Packet value = found ? std::prev(after)->second : Packet{};
     // Forget what no reader can ask for again: reads of frames still in flight reach back at
     // most max_in_flight frames before the oldest frame read last.
@@ -541,7 +604,7 @@ class GraphRunner::Impl {
 
   static bool hasMainInput(const RuntimeNode& node, const Frame& frame) {
     for (const InputSlot& slot : node.inputs)
-      if (slot.connected && !slot.back && !frame.packets[slot.offset].empty()) return true;
+      if (slot.connected && !slot.back && !slot.loop && !frame.packets[slot.offset].empty()) return true;
     return false;
   }
 
@@ -585,7 +648,7 @@ class GraphRunner::Impl {
   static int waitingReaders(const GraphSpec& graph) {
     const bool delayed = graph.feedbackDelay > 0;
     return static_cast<int>(std::count_if(graph.edges.begin(), graph.edges.end(),
-                                          [&](const EdgeSpec& e) { return e.loop || (delayed && e.back); }));
+                                          [&](const EdgeSpec& e) { return delayed && e.back && !e.loop; }));
   }
 
   void stopWorkers() {
@@ -605,7 +668,7 @@ class GraphRunner::Impl {
   // Counter) holds a thread while it blocks, and must not leave a core idle.
   // oneTBB keeps its worker pool at cores - 1 unless told otherwise (and warns when an arena
   // asks for more), so lift the limit for as long as this runner lives.
-  // Each reader of a loop edge, and with feedback_delay of a back edge, may hold a thread while it waits.
+  // With feedback_delay, each reader of a back edge may hold a thread while it waits.
   const int threads_ = static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) + 1 + waitingReaders(graph_);
   tbb::global_control workerLimit_{tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads_)};
   tbb::task_arena arena_{threads_};

@@ -6,8 +6,8 @@
 #   build/dde run graphs/video.yaml --set source.path=my.mp4 --set record.path=my.jsonl --stats
 #
 # The tracker is the paper's Fig. 2 as stages (`build/dde dot graphs/video.yaml` draws it):
-# `detect` searches faces on every frame while none is tracked and every 15 frames while one
-# is; `start` carries last frame's tracks into this one (a loop edge from `check`) and starts
+# `detect` searches faces when `check` asks (a loop edge): on every frame while none is
+# tracked and every 15 frames while one is; `start` carries last frame's tracks into this one (a loop edge from `check`) and starts
 # or restarts tracks from the boxes; `regress` is the DDE regression (§4.2), `post` its
 # post-processing (§4.3); `check` ends lost tracks, gives each face its confidence and spots
 # a new user; `eyes` reads gaze and blinks from the eyes' pixels; `select` picks the
@@ -36,13 +36,10 @@ edges:
   - detect.FACES -> start.FACES
   - loop: check.TRACKS -> start.PREVIOUS
   - back: adapt.CALIBRATION -> start.CALIBRATION
-  - source.FRAME -> regress.FRAME
   - start.TRACKS -> regress.TRACKS
   - regress.TRACKS -> post.TRACKS
-  - source.FRAME -> check.FRAME
   - post.TRACKS -> check.TRACKS
-  - back: check.TRACKS -> detect.TRACKS
-  - source.FRAME -> eyes.FRAME
+  - loop: check.SEARCH -> detect.SEARCH
   - check.TRACKS -> eyes.TRACKS
   - eyes.TRACKS -> select.TRACKS
   - select.KEYFRAMES -> adapt.KEYFRAMES

@@ -24,13 +24,10 @@ edges:
   - detect.FACES -> start.FACES
   - loop: check.TRACKS -> start.PREVIOUS
   - back: adapt.CALIBRATION -> start.CALIBRATION
-  - camera.FRAME -> regress.FRAME
   - start.TRACKS -> regress.TRACKS
   - regress.TRACKS -> post.TRACKS
-  - camera.FRAME -> check.FRAME
   - post.TRACKS -> check.TRACKS
-  - back: check.TRACKS -> detect.TRACKS
-  - camera.FRAME -> eyes.FRAME
+  - loop: check.SEARCH -> detect.SEARCH
   - check.TRACKS -> eyes.TRACKS
   - eyes.TRACKS -> select.TRACKS
   - select.KEYFRAMES -> adapt.KEYFRAMES

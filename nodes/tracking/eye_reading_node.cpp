@@ -10,14 +10,13 @@
 // user; the common level, which drifts with the eyes (MediaPipe's blink rises from 0.05 to
 // 0.14 over cap12_edit), stays.
 //   YAML: - {name: eyes, type: EyeReading}
-//         edges: source.FRAME -> eyes.FRAME; check.TRACKS -> eyes.TRACKS
+//         edges: check.TRACKS -> eyes.TRACKS; eyes.TRACKS -> select.TRACKS
 #include <algorithm>
 #include <cmath>
 #include <deque>
 #include <map>
 
 #include "framework/node.h"
-#include "nodes/capture/frame.h"
 #include "nodes/eyes/eyelid.h"
 #include "nodes/eyes/gaze.h"
 #include "nodes/eyes/pupil.h"
@@ -36,7 +35,6 @@ class EyeReadingNode : public Node {
  public:
   static void contract(NodeContract& c) {
     c.summary("the eyes: gaze (eyeLook*) from the pupils, eyeBlink from the lids' pixels")
-        .input<capture::VideoFrame>("FRAME", "the video frames")
         .input<FaceTracks>("TRACKS", "the tracked faces")
         .output<FaceTracks>("TRACKS", "the faces with their eyes' gaze, opening and eyeLook*/eyeBlink weights")
         .param<std::string>("eyelid_model", "models/eyelids.bin",
@@ -57,7 +55,6 @@ class EyeReadingNode : public Node {
   }
 
   void process(ProcessContext& ctx) override {
-    const cv::Mat gray = ctx.get<capture::VideoFrame>("FRAME").grayImage();
     FaceTracks out = ctx.get<FaceTracks>("TRACKS");
     std::map<int, Ratios> kept;
     for (FaceTrack& face : out.faces) {
@@ -68,7 +65,7 @@ class EyeReadingNode : public Node {
       if (auto known = ratios_.find(face.id); known != ratios_.end() && known->second.user == face.user)
         ratios = std::move(known->second);
       ratios.user = face.user;
-      read(gray, face, ratios);
+      read(face, ratios);
     }
     ratios_ = std::move(kept);
     ctx.emit("TRACKS", std::move(out));
@@ -80,8 +77,9 @@ class EyeReadingNode : public Node {
     std::array<std::deque<double>, 2> eyes;
   };
 
-  void read(const cv::Mat& gray, FaceTrack& face, Ratios& ratios) const {
+  void read(FaceTrack& face, Ratios& ratios) const {
     const TrackState& state = *face.state;
+    const cv::Mat& gray = state.gray;
     const ShapeVector& shape = state.shape;
     const Eigen::Matrix2Xd points = face.landmarks.transpose();
     const Eigen::Matrix3Xd modelPoints = state.evaluator->modelPoints(shape.expression, state.bindings);

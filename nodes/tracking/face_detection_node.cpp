@@ -1,21 +1,17 @@
 // FaceDetection: face boxes, only when they are needed (paper §4.2: detection for the first
 // frame and a lost track), by YuNet (default) or Viola-Jones (nodes/detection/face_detector.h).
-// It learns what the tracker tracks over a back edge (TrackCheck's output) and searches on
-// every frame while no face is tracked (a lost track is re-acquired on the next frame), and
-// every `interval` frames while some are (15 frames is half a second at 30 fps): for a new
-// user entering, and for a track that slid off its face without being lost (TrackStart
-// restarts a track that a box overlaps by less than 0.5 IoU). Boxes are mapped to the 2D regressor's
-// landmark-box convention by the centre shift and size ratio `dde train` learnt for the
-// detector (on turned heads a better start than placing the mean shape on YuNet's five
-// points: README).
+// It searches when TrackCheck asks (a loop edge: exactly what the previous frame's tracks
+// need; TrackCheck's search_interval), and on every frame without that edge or on the first.
+// Boxes are mapped to the 2D regressor's landmark-box convention by the centre shift and size
+// ratio `dde train` learnt for the detector (on turned heads a better start than placing the
+// mean shape on YuNet's five points: README).
 //   YAML: - {name: detect, type: FaceDetection, params: {max_faces: 1}}
-//         edges: source.FRAME -> detect.FRAME; back: check.TRACKS -> detect.TRACKS
+//         edges: source.FRAME -> detect.FRAME; loop: check.SEARCH -> detect.SEARCH
 #include "framework/node.h"
 #include "nodes/capture/frame.h"
 #include "nodes/detection/face_detector.h"
 #include "nodes/regression/landmark_model_2d.h"
 #include "nodes/tracking/face_detections.h"
-#include "nodes/tracking/face_track.h"
 
 namespace dde::tracking {
 namespace {
@@ -23,14 +19,13 @@ namespace {
 class FaceDetectionNode : public Node {
  public:
   static void contract(NodeContract& c) {
-    c.summary("face boxes (YuNet or Viola-Jones) when a track is lost or a new face may have appeared")
+    c.summary("face boxes (YuNet or Viola-Jones) on the frames the tracker asks for")
         .input<capture::VideoFrame>("FRAME", "the video frames")
-        .optionalInput<FaceTracks>("TRACKS", "the tracker's latest result (a back edge)")
+        .optionalInput<SearchRequest>("SEARCH", "whether to search this frame (TrackCheck's, a loop edge); "
+                                                "none: search")
         .output<FaceDetections>("FACES", "face boxes in the landmark-box convention (searched or not)")
         .param<std::int64_t>("max_faces", 1, "boxes emitted at most, the largest first (as the tracker's max_faces)")
         .range(1, 64)
-        .param<std::int64_t>("interval", 15, "frames between searches while faces are tracked (new users, tracks that slid off)")
-        .range(1, 100000)
         .param<std::string>("detector", "yunet", "yunet (a CNN, finds turned and small faces) or viola-jones (Haar)")
         .choices({"yunet", "viola-jones"})
         .param<std::string>("detector_model", "",
@@ -42,7 +37,6 @@ class FaceDetectionNode : public Node {
 
   void open(const NodeParams& params) override {
     maxFaces_ = params.get<std::int64_t>("max_faces");
-    interval_ = std::max<std::int64_t>(1, params.get<std::int64_t>("interval"));
     const std::string kind = params.get<std::string>("detector");
     const auto detector = detection::detectorKind(kind);
     if (!detector) throw std::runtime_error("detector: expected yunet or viola-jones, got '" + kind + "'");
@@ -58,9 +52,8 @@ class FaceDetectionNode : public Node {
 
   void process(ProcessContext& ctx) override {
     const auto& frame = ctx.get<capture::VideoFrame>("FRAME");
-    const std::int64_t tracked = ctx.has("TRACKS") ? static_cast<std::int64_t>(ctx.get<FaceTracks>("TRACKS").faces.size()) : 0;
     FaceDetections out;
-    out.searched = tracked == 0 || frame.index % interval_ == 0;
+    out.searched = !ctx.has("SEARCH") || ctx.get<SearchRequest>("SEARCH").search;
     if (out.searched) {
       std::vector<detection::DetectedFace> faces = detector_->detect(detector_->readsGray() ? frame.grayImage() : frame.image);  // the largest first
       if (static_cast<std::int64_t>(faces.size()) > maxFaces_) faces.resize(static_cast<std::size_t>(maxFaces_));
@@ -70,7 +63,7 @@ class FaceDetectionNode : public Node {
   }
 
  private:
-  std::int64_t maxFaces_ = 1, interval_ = 15;
+  std::int64_t maxFaces_ = 1;
   std::shared_ptr<const regression::LandmarkModel2d> landmarkModel_;
   regression::DetectorBoxMapping mapping_;
   std::unique_ptr<detection::FaceDetector> detector_;

@@ -6,12 +6,12 @@
 // - Cpr2dRegression: the 2D landmark regressor from the previous frame's landmark box, then a
 //   fit of (e, R, t) to its landmarks under (u, f) (fitting::Fitter::fitShape, warm-started).
 //   Its D is a fit residual that grows with the pose: TrackCheck then skips the new-user test.
+// The frame's image comes with the tracks (TrackState::gray).
 //   YAML: - {name: regress, type: DdeRegression}
-//         edges: source.FRAME -> regress.FRAME; start.TRACKS -> regress.TRACKS
+//         edges: start.TRACKS -> regress.TRACKS; regress.TRACKS -> post.TRACKS
 #include <tbb/parallel_for.h>
 
 #include "framework/node.h"
-#include "nodes/capture/frame.h"
 #include "nodes/face_model/face_model.h"
 #include "nodes/fitting/fitting.h"
 #include "nodes/regression/dde_regressor.h"
@@ -40,7 +40,6 @@ class DdeRegressionNode : public Node {
  public:
   static void contract(NodeContract& c) {
     c.summary("DDE regression (paper 4.2): each face's shape vector from the previous frame's")
-        .input<capture::VideoFrame>("FRAME", "the video frames")
         .input<FaceTracks>("TRACKS", "the tracks to regress (TrackStart's)")
         .output<FaceTracks>("TRACKS", "the regressed landmarks, pose and expression")
         .param<std::string>("model", "models/dde.bin", "the DDE regressor")
@@ -63,11 +62,10 @@ class DdeRegressionNode : public Node {
   }
 
   void process(ProcessContext& ctx) override {
-    const cv::Mat gray = ctx.get<capture::VideoFrame>("FRAME").grayImage();
     ctx.emit("TRACKS", regressEach(ctx.get<FaceTracks>("TRACKS"), [&](FaceTrack& face, TrackState& state) {
       if (!state.previous) throw std::invalid_argument("face " + std::to_string(face.id) + " has no previous shape");
       const auto regressed =
-          regressor_->regress(gray, *state.previous, state.evaluator, state.camera, guesses_, -1, parallel_);
+          regressor_->regress(state.gray, *state.previous, state.evaluator, state.camera, guesses_, -1, parallel_);
       state.shape = regressed.shape;
       state.bindings = state.evaluator->bindings(regressed.shape.expression, regressed.shape.pose, state.camera);
       state.regressedDisplacements = true;
@@ -89,7 +87,6 @@ class Cpr2dRegressionNode : public Node {
  public:
   static void contract(NodeContract& c) {
     c.summary("2D landmark regression and a shape fit: each face's shape vector without the DDE regressor")
-        .input<capture::VideoFrame>("FRAME", "the video frames")
         .input<FaceTracks>("TRACKS", "the tracks to regress (TrackStart's)")
         .output<FaceTracks>("TRACKS", "the regressed landmarks and the fitted pose and expression")
         .param<std::string>("landmark_model", "models/cpr2d.bin", "the 2D landmark regressor")
@@ -107,9 +104,8 @@ class Cpr2dRegressionNode : public Node {
   }
 
   void process(ProcessContext& ctx) override {
-    const cv::Mat gray = ctx.get<capture::VideoFrame>("FRAME").grayImage();
     ctx.emit("TRACKS", regressEach(ctx.get<FaceTracks>("TRACKS"), [&](FaceTrack& face, TrackState& state) {
-      const regression::Points2d found = landmarks_->predict(gray, boxOf(face.landmarks.transpose()), guesses_);
+      const regression::Points2d found = landmarks_->predict(state.gray, boxOf(face.landmarks.transpose()), guesses_);
       const fitting::ShapeFit fit =
           fitter_->fitShape({found, state.camera.principalPoint}, state.evaluator->identity(), state.camera.focal,
                             state.previousFit ? &*state.previousFit : nullptr);

@@ -13,16 +13,20 @@
 //   two apart (docs/tuning.md). Only where D is regressed (not Cpr2dRegression's fit
 //   residual). The face is marked, and TrackStart gives it a new user on the next frame.
 // Its output goes on to the eyes and frame selection, and back to TrackStart over a loop edge.
+// Knowing the tracks, it asks FaceDetection for a search on the next frame (another loop
+// edge): while no face is tracked, and every search_interval frames while some are (15
+// frames is half a second at 30 fps), for a new user entering and for a track that slid off
+// its face without being lost (TrackStart restarts it from the box).
 //   YAML: - {name: check, type: TrackCheck}
-//         edges: source.FRAME -> check.FRAME; post.TRACKS -> check.TRACKS;
-//                loop: check.TRACKS -> start.PREVIOUS
+//         edges: post.TRACKS -> check.TRACKS;
+//                loop: check.TRACKS -> start.PREVIOUS; loop: check.SEARCH -> detect.SEARCH
 #include <algorithm>
 #include <cmath>
 
 #include "framework/node.h"
 #include "nodes/appearance/face_appearance.h"
-#include "nodes/capture/frame.h"
 #include "nodes/detection/face_detector.h"
+#include "nodes/tracking/face_detections.h"
 #include "nodes/tracking/track_state.h"
 
 namespace dde::tracking {
@@ -37,9 +41,12 @@ class TrackCheckNode : public Node {
  public:
   static void contract(NodeContract& c) {
     c.summary("track management: ends lost tracks, gives each face a confidence, spots a new user")
-        .input<capture::VideoFrame>("FRAME", "the video frames")
         .input<FaceTracks>("TRACKS", "the regressed (and post-processed) tracks")
         .output<FaceTracks>("TRACKS", "the faces still tracked, with their confidence")
+        .output<SearchRequest>("SEARCH", "whether FaceDetection searches the next frame (a loop edge)")
+        .param<std::int64_t>("search_interval", 15,
+                             "frames between searches while faces are tracked (new users, tracks that slid off)")
+        .range(1, 100000)
         .param<double>("lost_displacement", 0.15,
                        "a face whose mean displacement exceeds this x the eye-corner distance is lost")
         .range(0, 100)
@@ -75,13 +82,13 @@ class TrackCheckNode : public Node {
     newUserHold_ = params.get<double>("new_user_hold");
     newUserFrames_ = static_cast<int>(params.get<std::int64_t>("new_user_frames"));
     spikeHistory_ = static_cast<int>(params.get<std::int64_t>("spike_history"));
+    searchInterval_ = params.get<std::int64_t>("search_interval");
     const std::string appearancePath = params.get<std::string>("appearance_model");
     if (!appearancePath.empty())
       appearance_ = std::make_unique<appearance::FaceAppearanceModel>(appearance::FaceAppearanceModel::load(appearancePath));
   }
 
   void process(ProcessContext& ctx) override {
-    const cv::Mat gray = ctx.get<capture::VideoFrame>("FRAME").grayImage();
     const FaceTracks& in = ctx.get<FaceTracks>("TRACKS");
     FaceTracks out;
     out.frame = in.frame;
@@ -91,7 +98,7 @@ class TrackCheckNode : public Node {
                                                    "connect the tracker's stages (TrackStart, a regression) here");
       FaceTrack checked = face;
       auto state = editState(face);
-      if (!judge(gray, checked, *state)) continue;
+      if (!judge(checked, *state)) continue;
       // Two tracks on one face: keep the older (earlier in the list).
       const cv::Rect2d box = boxOf(checked.landmarks.transpose());
       if (std::any_of(out.faces.begin(), out.faces.end(), [&](const FaceTrack& kept) {
@@ -101,12 +108,14 @@ class TrackCheckNode : public Node {
       checked.state = std::move(state);
       out.faces.push_back(std::move(checked));
     }
+    ctx.emit("SEARCH", SearchRequest{out.faces.empty() || (in.frame + 1) % searchInterval_ == 0});
     ctx.emit("TRACKS", std::move(out));
   }
 
  private:
   // False when the face is lost; sets its confidence and watches its |D| for a new user.
-  bool judge(const cv::Mat& gray, FaceTrack& face, TrackState& state) const {
+  bool judge(FaceTrack& face, TrackState& state) const {
+    const cv::Mat& gray = state.gray;
     const Eigen::Matrix2Xd points = face.landmarks.transpose();
     const double iod = interOcular(points);
     const cv::Rect2d box = boxOf(points);
@@ -150,6 +159,7 @@ class TrackCheckNode : public Node {
   int lostFrames_ = 2;
   double newUserSpike_ = 1.8, newUserSettled_ = 1.3, newUserHold_ = 1.25;
   int settledFrames_ = 3, newUserFrames_ = 4, spikeHistory_ = 60;
+  std::int64_t searchInterval_ = 15;
   std::unique_ptr<appearance::FaceAppearanceModel> appearance_;
 };
 DDE_NODE(TrackCheck, TrackCheckNode);

@@ -39,7 +39,8 @@ class TrackStartNode : public Node {
         .optionalInput<FaceDetections>("FACES", "face boxes (FaceDetection) to start tracks from")
         .optionalInput<FaceTracks>("PREVIOUS", "the previous frame's tracks (TrackCheck's, a loop edge)")
         .optionalInput<adaptation::Calibrations>("CALIBRATION", "the latest adaptation result (a back edge)")
-        .output<FaceTracks>("TRACKS", "the tracks to regress on this frame, with last frame's landmarks")
+        .output<FaceTracks>("TRACKS", "the tracks to regress on this frame (with its gray image), with last "
+                                      "frame's landmarks")
         .param<std::int64_t>("max_faces", 1, "faces tracked at once")
         .range(1, 64)
         .param<double>("focal", 0.0, "focal length in pixels until adaptation estimates it; 0: the image width "
@@ -79,6 +80,7 @@ class TrackStartNode : public Node {
     for (FaceTrack& track : tracks) {
       auto state = editState(track);
       state->camera = {focal_, principalPoint_};
+      state->gray = gray;
       track.focal = focal_;
       track.state = std::move(state);
     }
@@ -185,6 +187,7 @@ class TrackStartNode : public Node {
     }
     state->model = faceModel_;
     state->camera = {focal_, principalPoint_};
+    state->gray = gray;
     const regression::Points2d points = landmarks_->predictReboxed(gray, box, 2, landmarkGuesses_);
     if (!(interOcular(points.transpose()) > 2.0)) return std::nullopt;
     const fitting::ShapeFit fit = fitter_->fitShape({points, principalPoint_}, state->evaluator->identity(), focal_);

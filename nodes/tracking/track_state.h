@@ -1,7 +1,8 @@
 // What the tracker's stage nodes pass each other about a face, beside the public FaceTrack:
 // the user's identity, the shape vectors of this frame and the two before, and what track
 // management remembers. TrackStart seeds it from the previous frame's TrackCheck output (a
-// loop edge), the regression and PostProcessing nodes set the shape, TrackCheck judges it.
+// loop edge) with the frame's gray image, the regression and PostProcessing nodes set the
+// shape, TrackCheck judges it; the stages after TrackStart read the image from here.
 // Each stage copies the state it changes (packets are shared and never modified).
 #pragma once
 
@@ -21,6 +22,7 @@
 namespace dde::tracking {
 
 struct TrackState {
+  cv::Mat gray;                                              // the frame's gray levels (shared pixels)
   face::Camera camera;                                       // this frame's focal length and principal point
   int calibrationSteps = 0;                                  // adaptation steps behind the identity
   std::shared_ptr<const face::FaceModel> model;              // the evaluator's, kept while packets hold it

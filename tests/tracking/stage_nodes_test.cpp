@@ -39,10 +39,6 @@ const dataset::LabelledFace* photo() {
 
 capture::VideoFrame photoFrame(std::int64_t index) { return {cv::imread(photo()->image.string()), index, 0.04 * index}; }
 
-capture::VideoFrame plainFrame(std::int64_t index) {
-  return {cv::Mat(kHeight, kWidth, CV_8UC3, cv::Scalar(90, 110, 130)), index, 0.04 * index};
-}
-
 cv::Rect2d boxOfPoints(const dataset::Landmarks& points) { return boxOf(points.transpose()); }
 
 double meanError(const Landmarks2d& found, const dataset::Landmarks& truth) {
@@ -56,11 +52,13 @@ const std::shared_ptr<const face::FaceModel>& model() {
   return shipped;
 }
 
-// A face of the face model's mean identity 60 cm in front of a 400 x 300 camera, with
+// A face of the face model's mean identity 60 cm in front of a 400 x 300 camera (a plain gray
+// frame), with
 // expression e and displacements D = dScale x the eye-corner distance on every landmark.
 FaceTrack modelFace(int id, std::uint64_t user, const Eigen::VectorXd& e, double dScale = 0, double x = 0) {
   static const auto evaluator = std::make_shared<face::LandmarkEvaluator>(*model());
   auto state = std::make_shared<TrackState>();
+  state->gray = cv::Mat(kHeight, kWidth, CV_8UC1, cv::Scalar(110));
   state->model = model();
   state->camera = {400, {0.5 * (kWidth - 1), 0.5 * (kHeight - 1)}};
   state->evaluator = evaluator;
@@ -181,7 +179,7 @@ TEST(DdeRegression, RegressesThePhotosLandmarksFromTheStart) {
   start.push("FRAME", photoFrame(0), 0).push("FACES", boxes({boxOfPoints(photo()->points)}), 0);
   start.run();
   NodeRunner regress("DdeRegression");
-  regress.push("FRAME", photoFrame(0), 0).push("TRACKS", start.values<FaceTracks>("TRACKS").front(), 0);
+  regress.push("TRACKS", start.values<FaceTracks>("TRACKS").front(), 0);
   regress.run();
   const FaceTracks out = regress.values<FaceTracks>("TRACKS").front();
   ASSERT_EQ(out.faces.size(), 1u);
@@ -193,7 +191,7 @@ TEST(DdeRegression, AFaceWithoutTrackerStateIsAnErrorNamingIt) {
   FaceTrack bare;
   bare.id = 7;
   NodeRunner regress("DdeRegression");
-  regress.push("FRAME", plainFrame(0), 0).push("TRACKS", tracksOf(0, {bare}), 0);
+  regress.push("TRACKS", tracksOf(0, {bare}), 0);
   try {
     regress.run();
     FAIL() << "expected an error";
@@ -223,7 +221,7 @@ TEST(TrackCheck, PassesOnFacesAndEndsLostOnes) {
   const FaceTrack outside = modelFace(2, 3, e, 0, 60);          // out of the picture
   const FaceTrack duplicate = modelFace(3, 4, e, 0.03);         // on the first one's face
   NodeRunner check("TrackCheck", {{"appearance_model", ""}});
-  check.push("FRAME", plainFrame(0), 0).push("TRACKS", tracksOf(0, {good, farFromModel, outside, duplicate}), 0);
+  check.push("TRACKS", tracksOf(0, {good, farFromModel, outside, duplicate}), 0);
   check.run();
   const FaceTracks out = check.values<FaceTracks>("TRACKS").front();
   ASSERT_EQ(out.faces.size(), 1u);
@@ -250,7 +248,7 @@ int newUserFrame(const std::vector<double>& displacements) {
       face.state = std::move(state);
     }
     NodeRunner check("TrackCheck", {{"appearance_model", ""}});
-    check.push("FRAME", plainFrame(0), 0).push("TRACKS", tracksOf(0, {face}), 0);
+    check.push("TRACKS", tracksOf(0, {face}), 0);
     check.run();
     const FaceTracks out = check.values<FaceTracks>("TRACKS").front();
     if (out.faces.empty()) return -2;  // lost
@@ -280,13 +278,13 @@ TEST(EyeReading, ReadsTheEyesOfAPhotoAndLeavesThemWithoutAnEyelidModel) {
   start.push("FRAME", photoFrame(0), 0).push("FACES", boxes({boxOfPoints(photo()->points)}), 0);
   start.run();
   NodeRunner regress("DdeRegression");
-  regress.push("FRAME", photoFrame(0), 0).push("TRACKS", start.values<FaceTracks>("TRACKS").front(), 0);
+  regress.push("TRACKS", start.values<FaceTracks>("TRACKS").front(), 0);
   regress.run();
   const FaceTracks regressed = regress.values<FaceTracks>("TRACKS").front();
   for (const bool withModel : {true, false}) {
     NodeRunner eyes("EyeReading", withModel ? std::map<std::string, std::string>{}
                                             : std::map<std::string, std::string>{{"eyelid_model", ""}});
-    eyes.push("FRAME", photoFrame(0), 0).push("TRACKS", regressed, 0);
+    eyes.push("TRACKS", regressed, 0);
     eyes.run();
     const FaceTrack face = eyes.values<FaceTracks>("TRACKS").front().faces.front();
     EXPECT_EQ(face.leftEye.opening.has_value(), withModel);
