@@ -12,7 +12,8 @@
 #include <spdlog/spdlog.h>
 
 #include "framework/node.h"
-#include "nodes/adaptation/adaptation_packets.h"
+#include "nodes/adaptation/dem_adapter.h"
+#include "nodes/types/adaptation_packets.h"
 #include "nodes/face_model/face_model.h"
 
 namespace dde::adaptation {

@@ -30,14 +30,9 @@
 
 #include "nodes/adaptation/keyframe_selector.h"
 #include "nodes/fitting/fitting.h"
+#include "nodes/types/adaptation_packets.h"
 
 namespace dde::adaptation {
-
-struct Calibration {
-  Eigen::VectorXd identity;  // u
-  double focal = 0;          // f, pixels
-  int steps = 0;             // adaptation steps that produced it (0: the initial guess)
-};
 
 struct AdapterOptions {
   // Landmark noise σ, as fitting::FitOptions: it weighs the identity's N(0, I) prior (σ²|u|²)

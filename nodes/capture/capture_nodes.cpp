@@ -12,22 +12,11 @@
 
 #include "framework/node.h"
 #include "framework/paths.h"
-#include "nodes/capture/frame.h"
+#include "nodes/types/video_frame.h"
 #include "nodes/capture/v4l2_camera.h"
 
 namespace dde::capture {
 
-VideoFrame VideoFrame::withGray() && {
-  if (gray.empty() && !image.empty()) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-  return std::move(*this);
-}
-
-cv::Mat VideoFrame::grayImage() const {
-  if (!gray.empty() || image.empty()) return gray;
-  cv::Mat converted;
-  cv::cvtColor(image, converted, cv::COLOR_BGR2GRAY);
-  return converted;
-}
 namespace {
 
 namespace fs = std::filesystem;

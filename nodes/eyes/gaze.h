@@ -22,7 +22,7 @@
 #include "nodes/eyes/pupil.h"
 #include "nodes/face_model/arkit.h"
 #include "nodes/face_model/landmarks.h"
-#include "nodes/tracking/face_track.h"
+#include "nodes/types/face_track.h"
 
 namespace dde::eyes {
 

@@ -3,4 +3,4 @@
 # (new training faces: a fitted photo warped through its 3D face to another expression).
 dde_module(fitting
   SOURCES fitting.cpp fit_cache.cpp fit_report.cpp expression_synthesis.cpp
-  LINK dde_face_model dde_dataset dde_framework Eigen3::Eigen ${OpenCV_LIBS})
+  LINK dde_types dde_face_model dde_dataset dde_framework Eigen3::Eigen ${OpenCV_LIBS})

@@ -52,23 +52,9 @@
 #include "nodes/dataset/dataset.h"
 #include "nodes/face_model/face_model.h"
 #include "nodes/face_model/landmarks.h"
+#include "nodes/types/shape_fit.h"
 
 namespace dde::fitting {
-
-// One image: its 68 labelled landmarks and its camera's principal point (pixels).
-struct Observation {
-  dataset::Landmarks points;
-  Eigen::Vector2d principalPoint = Eigen::Vector2d::Zero();
-};
-
-// The per-image part of the fit: the DDE shape vector P = (e, R, t, D).
-struct ShapeFit {
-  Eigen::VectorXd expression;         // e, 53 weights in [0,1]
-  face::RigidPose pose;               // R, t (model → camera, centimetres)
-  dataset::Landmarks displacement;    // D: labelled minus projected landmarks, pixels
-  face::LandmarkBindings bindings{};  // vertex choice used (contour for this pose)
-  double meanResidual = 0;            // mean |d_k|, pixels
-};
 
 struct Fit {
   Eigen::VectorXd identity;           // u (shared by all images)

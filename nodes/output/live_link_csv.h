@@ -33,7 +33,7 @@
 #include <string>
 #include <string_view>
 
-#include "nodes/tracking/face_track.h"
+#include "nodes/types/face_track.h"
 
 namespace dde::output {
 

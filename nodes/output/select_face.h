@@ -3,7 +3,7 @@
 
 #include <cstdint>
 
-#include "nodes/tracking/face_track.h"
+#include "nodes/types/face_track.h"
 
 namespace dde::output {
 

@@ -40,7 +40,7 @@
 #include <string>
 #include <string_view>
 
-#include "nodes/tracking/face_track.h"
+#include "nodes/types/face_track.h"
 
 typedef void* lo_address;  // liblo's opaque handle (lo_types.h)
 

@@ -1,2 +1,3 @@
 # Post-processing of the regressed shape vector (paper §4.3).
-dde_module(postprocess SOURCES postprocessor.cpp LINK dde_face_model Eigen3::Eigen)
+dde_module(postprocess SOURCES postprocessor.cpp post_processing_node.cpp
+  LINK dde_types dde_framework dde_face_model TBB::tbb Eigen3::Eigen)

@@ -29,7 +29,7 @@
 #include <optional>
 
 #include "nodes/face_model/landmarks.h"
-#include "nodes/tracking/shape_vector.h"
+#include "nodes/types/shape_vector.h"
 
 namespace dde::postprocess {
 

@@ -17,7 +17,7 @@
 
 #include <string>
 
-#include "nodes/tracking/face_track.h"
+#include "nodes/types/face_track.h"
 
 namespace dde::recording {
 

@@ -8,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "framework/node.h"
-#include "nodes/capture/frame.h"
+#include "nodes/types/video_frame.h"
 #include "nodes/recording/jsonl.h"
 #include "nodes/recording/line_file.h"
 

@@ -39,7 +39,7 @@
 #include "nodes/face_model/landmarks.h"
 #include "nodes/regression/boosted_regressor.h"
 #include "nodes/regression/shape_placement.h"
-#include "nodes/tracking/shape_vector.h"
+#include "nodes/types/shape_vector.h"
 
 namespace dde::regression {
 

@@ -17,7 +17,7 @@
 #include <cstdint>
 #include <map>
 
-#include "nodes/tracking/face_track.h"
+#include "nodes/types/face_track.h"
 
 namespace dde::smoothing {
 

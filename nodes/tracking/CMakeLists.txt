@@ -1,8 +1,8 @@
-# Tracking: the result types (face_track.h, track_state.h, shape_vector.h, face_detections.h)
-# and the tracker's stage nodes (paper Fig. 2): FaceDetection, TrackStart, DdeRegression or
-# Cpr2dRegression, PostProcessing, TrackCheck, EyeReading, FrameSelection.
+# Track management, the tracker's stages around regression (paper Fig. 2): TrackStart carries
+# the tracks into each frame and starts them from face boxes, TrackCheck ends lost tracks,
+# gives each face its confidence, spots a new user and asks for face searches. The other
+# stages live in their modules: FaceDetection (detection), DdeRegression / Cpr2dRegression
+# (regression), PostProcessing (postprocess), EyeReading (eyes), FrameSelection (adaptation).
 dde_module(tracking
-  SOURCES face_detection_node.cpp track_start_node.cpp regression_nodes.cpp post_processing_node.cpp
-          track_check_node.cpp eye_reading_node.cpp frame_selection_node.cpp
-  LINK dde_framework dde_capture dde_detection dde_regression dde_fitting dde_face_model dde_postprocess
-       dde_adaptation dde_eyes dde_appearance TBB::tbb)
+  SOURCES track_start_node.cpp track_check_node.cpp
+  LINK dde_types dde_framework dde_detection dde_regression dde_fitting dde_face_model dde_appearance)

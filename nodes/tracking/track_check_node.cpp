@@ -26,8 +26,8 @@
 #include "framework/node.h"
 #include "nodes/appearance/face_appearance.h"
 #include "nodes/detection/face_detector.h"
-#include "nodes/tracking/face_detections.h"
-#include "nodes/tracking/track_state.h"
+#include "nodes/types/face_detections.h"
+#include "nodes/types/track_state.h"
 
 namespace dde::tracking {
 namespace {

@@ -19,14 +19,14 @@
 #include <map>
 
 #include "framework/node.h"
-#include "nodes/adaptation/adaptation_packets.h"
-#include "nodes/capture/frame.h"
+#include "nodes/types/adaptation_packets.h"
+#include "nodes/types/video_frame.h"
 #include "nodes/detection/face_detector.h"
 #include "nodes/face_model/face_model.h"
 #include "nodes/fitting/fitting.h"
 #include "nodes/regression/landmark_model_2d.h"
-#include "nodes/tracking/face_detections.h"
-#include "nodes/tracking/track_state.h"
+#include "nodes/types/face_detections.h"
+#include "nodes/types/track_state.h"
 
 namespace dde::tracking {
 namespace {

@@ -21,7 +21,7 @@
 #include "nodes/face_model/arkit.h"
 #include "nodes/face_model/face_model.h"
 #include "nodes/face_model/landmarks.h"
-#include "nodes/tracking/face_track.h"
+#include "nodes/types/face_track.h"
 #include "nodes/visualization/rasterizer.h"
 
 namespace dde::visualization {

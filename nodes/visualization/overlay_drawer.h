@@ -16,7 +16,7 @@
 #include "nodes/face_model/arkit.h"
 #include "nodes/face_model/face_model.h"
 #include "nodes/face_model/landmarks.h"
-#include "nodes/tracking/face_track.h"
+#include "nodes/types/face_track.h"
 
 namespace dde::visualization {
 

@@ -13,8 +13,8 @@
 #include <spdlog/spdlog.h>
 
 #include "framework/node.h"
-#include "nodes/capture/frame.h"
-#include "nodes/tracking/face_track.h"
+#include "nodes/types/video_frame.h"
+#include "nodes/types/face_track.h"
 #include "nodes/visualization/avatar_renderer.h"
 #include "nodes/visualization/overlay_drawer.h"
 

@@ -9,7 +9,7 @@
 
 #include "framework/paths.h"
 #include "framework/testing/node_runner.h"
-#include "nodes/capture/frame.h"
+#include "nodes/types/video_frame.h"
 
 namespace dde::capture {
 namespace {

@@ -8,7 +8,7 @@ set(fuzz_libraries dde_framework dde_core dde_capture dde_dataset dde_face_model
 
 if(DDE_FUZZ)
   # program name -> target function, source, what it links. The landmark model's three
-  # sources are compiled in rather than the whole regression module (trainers, dlib), which
+  # sources are compiled in rather than the whole regression module (its nodes, fitting), which
   # keeps the fuzz tree's cold build short.
   set(regression_loader ${CMAKE_SOURCE_DIR}/nodes/regression/landmark_model_2d.cpp
     ${CMAKE_SOURCE_DIR}/nodes/regression/boosted_regressor.cpp ${CMAKE_SOURCE_DIR}/nodes/regression/triangle_features.cpp)

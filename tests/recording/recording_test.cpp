@@ -7,7 +7,7 @@
 #include <fstream>
 
 #include "framework/testing/node_runner.h"
-#include "nodes/capture/frame.h"
+#include "nodes/types/video_frame.h"
 #include "nodes/recording/jsonl.h"
 
 #include <opencv2/imgcodecs.hpp>

@@ -3,7 +3,7 @@
 
 #include <fstream>
 
-#include "nodes/regression/landmark_trainer_2d.h"
+#include "nodes/training/landmark_trainer_2d.h"
 #include "tests/regression/test_faces.h"
 
 namespace dde::regression::testing {

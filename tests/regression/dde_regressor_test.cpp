@@ -12,7 +12,7 @@
 #include "framework/paths.h"
 #include "nodes/dataset/dataset.h"
 #include "nodes/fitting/fitting.h"
-#include "nodes/regression/dde_trainer.h"
+#include "nodes/training/dde_trainer.h"
 #include "tests/face_model/test_model.h"
 #include "tests/regression/test_faces.h"
 

@@ -1,7 +1,7 @@
 // NME, AUC and failure rate on hand-made inputs.
 #include <gtest/gtest.h>
 
-#include "nodes/regression/landmark_metrics.h"
+#include "nodes/training/landmark_metrics.h"
 
 namespace dde::regression {
 namespace {

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "framework/paths.h"
-#include "nodes/regression/landmark_metrics.h"
+#include "nodes/training/landmark_metrics.h"
 #include "tests/regression/test_faces.h"
 
 namespace dde::regression::testing {

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "nodes/dataset/dataset.h"
-#include "nodes/regression/landmark_trainer_2d.h"
+#include "nodes/training/landmark_trainer_2d.h"
 
 namespace dde::regression::testing {
 

@@ -5,7 +5,7 @@ if(DDE_FUZZ)
   return()  # the fuzz tree builds only tests/fuzz
 endif()
 
-set(reliability_modules dde_core dde_capture dde_tracking dde_adaptation dde_recording dde_output dde_visualization dde_smoothing)
+set(reliability_modules dde_core dde_capture dde_detection dde_tracking dde_regression dde_postprocess dde_eyes dde_adaptation dde_recording dde_output dde_visualization dde_smoothing)
 
 # The long run of tools/soak.sh: a program, not a CTest test.
 add_executable(soak_runner soak_runner.cpp)

@@ -23,9 +23,9 @@
 #include "framework/paths.h"
 #include "framework/runtime.h"
 #include "framework/testing/node_runner.h"
-#include "nodes/capture/frame.h"
+#include "nodes/types/video_frame.h"
 #include "nodes/capture/v4l2_camera.h"
-#include "nodes/tracking/face_track.h"
+#include "nodes/types/face_track.h"
 #include "tests/capture/fake_camera.h"
 
 namespace dde {

@@ -21,8 +21,8 @@
 #include "framework/graph.h"
 #include "framework/paths.h"
 #include "framework/runtime.h"
-#include "nodes/capture/frame.h"
-#include "nodes/tracking/face_track.h"
+#include "nodes/types/video_frame.h"
+#include "nodes/types/face_track.h"
 
 namespace {
 

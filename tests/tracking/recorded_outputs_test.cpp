@@ -16,9 +16,9 @@
 #include "framework/paths.h"
 #include "framework/runtime.h"
 #include "framework/testing/node_runner.h"
-#include "nodes/capture/frame.h"
+#include "nodes/types/video_frame.h"
 #include "nodes/face_model/arkit.h"
-#include "nodes/tracking/face_track.h"
+#include "nodes/types/face_track.h"
 
 namespace dde {
 namespace {

@@ -10,12 +10,12 @@
 
 #include "framework/paths.h"
 #include "framework/testing/node_runner.h"
-#include "nodes/adaptation/adaptation_packets.h"
-#include "nodes/capture/frame.h"
+#include "nodes/types/adaptation_packets.h"
+#include "nodes/types/video_frame.h"
 #include "nodes/dataset/dataset.h"
 #include "nodes/face_model/face_model.h"
-#include "nodes/tracking/face_detections.h"
-#include "nodes/tracking/track_state.h"
+#include "nodes/types/face_detections.h"
+#include "nodes/types/track_state.h"
 
 namespace dde::tracking {
 namespace {

@@ -19,7 +19,7 @@
 
 #include "framework/paths.h"
 #include "nodes/detection/face_detector.h"
-#include "nodes/regression/dlib_peer.h"
+#include "nodes/training/dlib_peer.h"
 #include "tests/tracking/graph_run.h"
 #include "tools/dde/reference_compare.h"
 

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "nodes/face_model/landmarks.h"
-#include "nodes/tracking/face_track.h"
+#include "nodes/types/face_track.h"
 #include "tests/face_model/test_model.h"
 
 namespace dde::visualization::testing {

@@ -9,7 +9,7 @@
 #include <set>
 
 #include "framework/testing/node_runner.h"
-#include "nodes/capture/frame.h"
+#include "nodes/types/video_frame.h"
 #include "nodes/visualization/avatar_renderer.h"
 #include "nodes/visualization/overlay_drawer.h"
 #include "tests/visualization/synthetic_track.h"

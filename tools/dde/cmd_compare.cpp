@@ -20,7 +20,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "nodes/regression/dlib_peer.h"
+#include "nodes/training/dlib_peer.h"
 #include "tools/dde/args.h"
 #include "tools/dde/command.h"
 #include "tools/dde/reference_compare.h"

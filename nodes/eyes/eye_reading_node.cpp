@@ -21,7 +21,7 @@
 #include "nodes/eyes/gaze.h"
 #include "nodes/eyes/pupil.h"
 #include "nodes/face_model/face_model.h"
-#include "nodes/tracking/track_state.h"
+#include "nodes/types/track_state.h"
 
 namespace dde::tracking {
 namespace {

@@ -13,7 +13,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "nodes/regression/regressor_trainer.h"
+#include "nodes/training/regressor_trainer.h"
 
 namespace dde::regression {
 

@@ -16,7 +16,7 @@
 #include "nodes/fitting/fitting.h"
 #include "nodes/regression/dde_regressor.h"
 #include "nodes/regression/landmark_model_2d.h"
-#include "nodes/tracking/track_state.h"
+#include "nodes/types/track_state.h"
 
 namespace dde::tracking {
 namespace {

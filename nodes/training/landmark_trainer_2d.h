@@ -12,7 +12,7 @@
 #include <opencv2/core.hpp>
 
 #include "nodes/regression/landmark_model_2d.h"
-#include "nodes/regression/regressor_trainer.h"
+#include "nodes/training/regressor_trainer.h"
 
 namespace dde::regression {
 

@@ -1,4 +1,4 @@
-#include "nodes/regression/dde_trainer.h"
+#include "nodes/training/dde_trainer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,8 +10,8 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
-#include "nodes/regression/training_checkpoint.h"
-#include "nodes/regression/training_config_reader.h"
+#include "nodes/training/training_checkpoint.h"
+#include "nodes/training/training_config_reader.h"
 
 namespace dde::regression {
 

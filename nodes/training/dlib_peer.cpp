@@ -1,4 +1,4 @@
-#include "nodes/regression/dlib_peer.h"
+#include "nodes/training/dlib_peer.h"
 
 #include <cmath>
 #include <stdexcept>

@@ -8,10 +8,15 @@
 #include <Eigen/Core>
 
 #include "framework/packet.h"
-#include "nodes/adaptation/dem_adapter.h"
-#include "nodes/fitting/fitting.h"
+#include "nodes/types/shape_fit.h"
 
 namespace dde::adaptation {
+
+struct Calibration {
+  Eigen::VectorXd identity;  // u
+  double focal = 0;          // f, pixels
+  int steps = 0;             // adaptation steps that produced it (0: the initial guess)
+};
 
 // One representative frame of one user, as tracked under the calibration it names.
 struct KeyframeSample {

@@ -32,7 +32,7 @@
 #include "nodes/face_model/face_model.h"
 #include "nodes/fitting/fit_cache.h"
 #include "nodes/regression/dde_regressor.h"
-#include "nodes/regression/regressor_trainer.h"
+#include "nodes/training/regressor_trainer.h"
 
 namespace dde::regression {
 

@@ -1,4 +1,4 @@
-#include "nodes/regression/regressor_trainer.h"
+#include "nodes/training/regressor_trainer.h"
 
 #include <algorithm>
 #include <chrono>

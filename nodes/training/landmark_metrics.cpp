@@ -1,4 +1,4 @@
-#include "nodes/regression/landmark_metrics.h"
+#include "nodes/training/landmark_metrics.h"
 
 #include <algorithm>
 #include <stdexcept>

@@ -9,9 +9,9 @@
 #include <map>
 
 #include "framework/node.h"
-#include "nodes/adaptation/adaptation_packets.h"
+#include "nodes/types/adaptation_packets.h"
 #include "nodes/adaptation/keyframe_selector.h"
-#include "nodes/tracking/track_state.h"
+#include "nodes/types/track_state.h"
 
 namespace dde::tracking {
 namespace {

@@ -10,7 +10,7 @@
 
 #include "framework/binary_io.h"
 #include "nodes/regression/boosted_regressor.h"
-#include "nodes/regression/regressor_trainer.h"
+#include "nodes/training/regressor_trainer.h"
 
 namespace dde::regression {
 

@@ -15,9 +15,9 @@
 #include "nodes/face_model/arkit.h"
 #include "nodes/face_model/face_model.h"
 #include "nodes/face_model/landmarks.h"
-#include "nodes/fitting/fitting.h"
-#include "nodes/tracking/face_track.h"
-#include "nodes/tracking/shape_vector.h"
+#include "nodes/types/shape_fit.h"
+#include "nodes/types/face_track.h"
+#include "nodes/types/shape_vector.h"
 
 namespace dde::tracking {
 

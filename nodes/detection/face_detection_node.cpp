@@ -8,10 +8,10 @@
 //   YAML: - {name: detect, type: FaceDetection, params: {max_faces: 1}}
 //         edges: source.FRAME -> detect.FRAME; loop: check.SEARCH -> detect.SEARCH
 #include "framework/node.h"
-#include "nodes/capture/frame.h"
+#include "nodes/types/video_frame.h"
 #include "nodes/detection/face_detector.h"
 #include "nodes/regression/landmark_model_2d.h"
-#include "nodes/tracking/face_detections.h"
+#include "nodes/types/face_detections.h"
 
 namespace dde::tracking {
 namespace {

@@ -1,7 +1,7 @@
-#include "nodes/regression/landmark_trainer_2d.h"
+#include "nodes/training/landmark_trainer_2d.h"
 
-#include "nodes/regression/training_checkpoint.h"
-#include "nodes/regression/training_config_reader.h"
+#include "nodes/training/training_checkpoint.h"
+#include "nodes/training/training_config_reader.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 // The build without dlib: the peer reports that it is unavailable.
 #include <stdexcept>
 
-#include "nodes/regression/dlib_peer.h"
+#include "nodes/training/dlib_peer.h"
 
 namespace dde::regression {
 

@@ -9,7 +9,7 @@
 #include "framework/node.h"
 #include "nodes/face_model/face_model.h"
 #include "nodes/postprocess/postprocessor.h"
-#include "nodes/tracking/track_state.h"
+#include "nodes/types/track_state.h"
 
 namespace dde::tracking {
 namespace {
