@@ -91,6 +91,17 @@ FaceTracks asChecked(FaceTracks tracks) {
   return tracks;
 }
 
+// The photo's face started from its landmark box and regressed once (TrackStart, DdeRegression).
+FaceTracks regressedPhoto() {
+  NodeRunner start("TrackStart");
+  start.push("FRAME", photoFrame(0), 0).push("FACES", boxes({boxOfPoints(photo()->points)}), 0);
+  start.run();
+  NodeRunner regress("DdeRegression");
+  regress.push("TRACKS", start.values<FaceTracks>("TRACKS").front(), 0);
+  regress.run();
+  return regress.values<FaceTracks>("TRACKS").front();
+}
+
 #define REQUIRE_PHOTO() \
   if (!photo()) GTEST_SKIP() << "no labelled faces under " << dataDir()
 
@@ -175,13 +186,7 @@ TEST(TrackStart, ALostTrackLeavesItsUserToTheNextAndANewUserGetsANumber) {
 
 TEST(DdeRegression, RegressesThePhotosLandmarksFromTheStart) {
   REQUIRE_PHOTO();
-  NodeRunner start("TrackStart");
-  start.push("FRAME", photoFrame(0), 0).push("FACES", boxes({boxOfPoints(photo()->points)}), 0);
-  start.run();
-  NodeRunner regress("DdeRegression");
-  regress.push("TRACKS", start.values<FaceTracks>("TRACKS").front(), 0);
-  regress.run();
-  const FaceTracks out = regress.values<FaceTracks>("TRACKS").front();
+  const FaceTracks out = regressedPhoto();
   ASSERT_EQ(out.faces.size(), 1u);
   EXPECT_LT(meanError(out.faces.front().landmarks, photo()->points), 0.08);
   EXPECT_TRUE(out.faces.front().state->regressedDisplacements);
@@ -274,13 +279,7 @@ TEST(TrackCheck, AJumpInTheDisplacementsIsANewUserAndAGradualRiseIsNot) {
 
 TEST(EyeReading, ReadsTheEyesOfAPhotoAndLeavesThemWithoutAnEyelidModel) {
   REQUIRE_PHOTO();
-  NodeRunner start("TrackStart");
-  start.push("FRAME", photoFrame(0), 0).push("FACES", boxes({boxOfPoints(photo()->points)}), 0);
-  start.run();
-  NodeRunner regress("DdeRegression");
-  regress.push("TRACKS", start.values<FaceTracks>("TRACKS").front(), 0);
-  regress.run();
-  const FaceTracks regressed = regress.values<FaceTracks>("TRACKS").front();
+  const FaceTracks regressed = regressedPhoto();
   for (const bool withModel : {true, false}) {
     NodeRunner eyes("EyeReading", withModel ? std::map<std::string, std::string>{}
                                             : std::map<std::string, std::string>{{"eyelid_model", ""}});
