@@ -4,11 +4,10 @@
 // read from its pixels (nodes/eyes/eyelid.h) and sets eyeBlink, since the regressed lid
 // landmarks hardly move on a blink. eyeBlink is where the measured opening lies between the
 // user model's own openings with that eye's blink at 0 and at 1 (the frame's other weights
-// and pose). The measurement's bias differs between a person's two eyes (by 0.04 on
-// cap12_edit, where the model's eyes are alike), so each eye's opening is divided by its share
-// of the two eyes' median ratios to the model over the last opening_history frames of the
-// user; the common level, which drifts with the eyes (MediaPipe's blink rises from 0.05 to
-// 0.14 over cap12_edit), stays.
+// and pose). The measurement's bias differs between a person's two eyes, so each eye's opening
+// is divided by its share of the two eyes' median ratios to the model over the last
+// opening_history frames of the user; the common level, which drifts with the eyes, stays
+// (the measurements: models/expressions.md).
 //   YAML: - {name: eyes, type: EyeReading}
 //         edges: check.TRACKS -> eyes.TRACKS; eyes.TRACKS -> select.TRACKS
 #include <algorithm>

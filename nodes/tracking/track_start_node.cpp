@@ -6,9 +6,8 @@
 //   §4.2, first frame), which the regression then starts from on the same frame;
 // - a box that only partly overlaps its best track (IoU above 0.1, below confirm_overlap), and
 //   that no other box confirms, means the track slid off the face without being lost (a
-//   collapsed or shifted shape TrackCheck cannot see): the box restarts it. Measured IoU of
-//   good tracks on the clips: 0.54-0.85; of the track that slid onto the chin on cap12 (frame
-//   ~780 on): 0.34-0.47.
+//   collapsed or shifted shape TrackCheck cannot see): the box restarts it (the overlaps
+//   measured: docs/tuning.md).
 // A track that starts after one was lost or restarted takes over that track's user, identity
 // and |D| history (most often the same person turned away a moment); a track TrackCheck
 // marked as a new user gets a new user number and the mean identity.

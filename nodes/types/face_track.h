@@ -51,7 +51,7 @@ struct FaceTrack {
   // How sure the tracker is that this is a face, in [0, 1]: the face check's P(face) of the
   // crop the landmarks place (nodes/appearance/face_appearance.h). 0.5 is as likely a face as
   // a track's crop once it lost its face (background, a hand over it, slid off); real faces
-  // read above 0.95 nine times in ten. A track below the tracker's lost_confidence for
+  // read above 0.95 nine times in ten. A track below TrackCheck's lost_confidence for
   // lost_frames frames in a row ends.
   double confidence = 0;
   EyeGaze leftEye, rightEye;         // the subject's left (landmarks 42-47) and right (36-41) eye
