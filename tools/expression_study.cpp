@@ -181,7 +181,7 @@ int run_clip(const std::string& video, const std::string& out, const std::string
       if (boxes.empty()) continue;
       const auto points = cpr.predictReboxed(gray, boxes[0].box, 2, 5);
       const auto fit = fitter.fitShape({points, camera.principalPoint}, user->identity(), camera.focal);
-      previous = tracking::ShapeVector{fit.expression, fit.pose, fit.displacement.transpose()};
+      previous = tracking::toShapeVector(fit);
     }
     const auto regressed = dde.regress(gray, *previous, user, camera, -1, -1, false);
     const auto bindings = user->bindings(regressed.shape.expression, regressed.shape.pose, camera);

@@ -16,16 +16,6 @@
 namespace dde::tracking {
 namespace {
 
-fitting::ShapeFit toShapeFit(const ShapeVector& shape, const face::LandmarkBindings& bindings) {
-  fitting::ShapeFit fit;
-  fit.expression = shape.expression;
-  fit.pose = shape.pose;
-  fit.displacement = shape.displacements.transpose();
-  fit.bindings = bindings;
-  fit.meanResidual = shape.displacements.colwise().norm().mean();
-  return fit;
-}
-
 class FrameSelectionNode : public Node {
  public:
   static void contract(NodeContract& c) {
@@ -72,9 +62,8 @@ class FrameSelectionNode : public Node {
 
     adaptation::Keyframes keyframes;
     for (FaceTrack& face : out.faces) {
-      // A face TrackCheck took for a new user is the old user's no more.
-      if (!face.state || face.state->newUser) continue;
-      const TrackState& state = *face.state;
+      const TrackState& state = stateOf(face);
+      if (state.newUser) continue;  // a face TrackCheck took for a new user is the old user's no more
       face.keyframe = selections_[face.id].selector.consider(
           adaptation::KeyframeSelector::expressionRotationVector(state.shape.pose.rotation, state.shape.expression));
       if (!face.keyframe) continue;

@@ -25,11 +25,6 @@
 namespace dde::tracking {
 namespace {
 
-double median(std::deque<double> values) {
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
-}
-
 class EyeReadingNode : public Node {
  public:
   static void contract(NodeContract& c) {
@@ -57,9 +52,6 @@ class EyeReadingNode : public Node {
     FaceTracks out = ctx.get<FaceTracks>("TRACKS");
     std::map<int, Ratios> kept;
     for (FaceTrack& face : out.faces) {
-      if (!face.state || !face.state->evaluator)
-        throw std::invalid_argument("face " + std::to_string(face.id) + " has no tracker state: connect the "
-                                    "tracker's stages (TrackStart, a regression) here");
       Ratios& ratios = kept[face.id];
       if (auto known = ratios_.find(face.id); known != ratios_.end() && known->second.user == face.user)
         ratios = std::move(known->second);
@@ -77,7 +69,7 @@ class EyeReadingNode : public Node {
   };
 
   void read(FaceTrack& face, Ratios& ratios) const {
-    const TrackState& state = *face.state;
+    const TrackState& state = stateOf(face);
     const cv::Mat& gray = state.gray;
     const ShapeVector& shape = state.shape;
     const Eigen::Matrix2Xd points = face.landmarks.transpose();
@@ -104,7 +96,8 @@ class EyeReadingNode : public Node {
       if (static_cast<int>(history.size()) > history_) history.pop_front();
     }
     const bool balanced = std::min(ratios.eyes[0].size(), ratios.eyes[1].size()) >= 30;
-    const double left = balanced ? median(ratios.eyes[0]) : 1.0, right = balanced ? median(ratios.eyes[1]) : 1.0;
+    const double left = balanced ? historyMedian(ratios.eyes[0]) : 1.0,
+                 right = balanced ? historyMedian(ratios.eyes[1]) : 1.0;
     const std::array<double, 2> share{std::sqrt(left / right), std::sqrt(right / left)};
     for (const int side : {0, 1}) {
       const EyeGaze& eye = side == 0 ? face.leftEye : face.rightEye;

@@ -50,9 +50,6 @@ class PostProcessingNode : public Node {
     FaceTracks out = ctx.get<FaceTracks>("TRACKS");
     tbb::parallel_for(std::size_t{0}, out.faces.size(), [&](std::size_t i) {
       FaceTrack& face = out.faces[i];
-      if (!face.state || !face.state->evaluator)
-        throw std::invalid_argument("face " + std::to_string(face.id) + " has no tracker state: connect a "
-                                    "regression node's TRACKS here");
       auto state = editState(face);
       const postprocess::PostProcessor post(*state->evaluator, options_);
       state->shape = post.process(state->shape, face.landmarks.transpose(), state->camera, state->bindings,

@@ -27,8 +27,6 @@ FaceTracks regressEach(const FaceTracks& in, Regress regress) {
   FaceTracks out = in;
   tbb::parallel_for(std::size_t{0}, out.faces.size(), [&](std::size_t i) {
     FaceTrack& face = out.faces[i];
-    if (!face.state) throw std::invalid_argument("face " + std::to_string(face.id) + " has no tracker state: "
-                                                 "connect a TrackStart node's TRACKS here");
     auto state = editState(face);
     regress(face, *state);
     face.state = std::move(state);
@@ -105,13 +103,13 @@ class Cpr2dRegressionNode : public Node {
 
   void process(ProcessContext& ctx) override {
     ctx.emit("TRACKS", regressEach(ctx.get<FaceTracks>("TRACKS"), [&](FaceTrack& face, TrackState& state) {
-      const regression::Points2d found = landmarks_->predict(state.gray, boxOf(face.landmarks.transpose()), guesses_);
+      const regression::Points2d found = landmarks_->predict(state.gray, regression::boundingBox(face.landmarks), guesses_);
       const fitting::ShapeFit fit =
           fitter_->fitShape({found, state.camera.principalPoint}, state.evaluator->identity(), state.camera.focal,
                             state.previousFit ? &*state.previousFit : nullptr);
       state.previousFit = fit;
       state.bindings = fit.bindings;
-      state.shape = ShapeVector{fit.expression, fit.pose, fit.displacement.transpose()};
+      state.shape = toShapeVector(fit);
       state.regressedDisplacements = false;
       face.landmarks = found;
       publishShape(face, state.shape, *arkit_);

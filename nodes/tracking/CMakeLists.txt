@@ -5,4 +5,4 @@
 # (regression), PostProcessing (postprocess), EyeReading (eyes), FrameSelection (adaptation).
 dde_module(tracking
   SOURCES track_start_node.cpp track_check_node.cpp
-  LINK dde_types dde_framework dde_detection dde_regression dde_fitting dde_face_model dde_appearance)
+  LINK dde_types dde_framework dde_dataset dde_detection dde_regression dde_fitting dde_face_model dde_appearance)

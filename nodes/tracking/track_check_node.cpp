@@ -25,17 +25,14 @@
 
 #include "framework/node.h"
 #include "nodes/appearance/face_appearance.h"
+#include "nodes/dataset/dataset.h"
 #include "nodes/detection/face_detector.h"
+#include "nodes/regression/landmark_model_2d.h"
 #include "nodes/types/face_detections.h"
 #include "nodes/types/track_state.h"
 
 namespace dde::tracking {
 namespace {
-
-double median(std::deque<double> values) {
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
-}
 
 class TrackCheckNode : public Node {
  public:
@@ -94,15 +91,13 @@ class TrackCheckNode : public Node {
     out.frame = in.frame;
     out.seconds = in.seconds;
     for (const FaceTrack& face : in.faces) {
-      if (!face.state) throw std::invalid_argument("face " + std::to_string(face.id) + " has no tracker state: "
-                                                   "connect the tracker's stages (TrackStart, a regression) here");
       FaceTrack checked = face;
       auto state = editState(face);
       if (!judge(checked, *state)) continue;
       // Two tracks on one face: keep the older (earlier in the list).
-      const cv::Rect2d box = boxOf(checked.landmarks.transpose());
+      const cv::Rect2d box = regression::boundingBox(checked.landmarks);
       if (std::any_of(out.faces.begin(), out.faces.end(), [&](const FaceTrack& kept) {
-            return detection::overlap(boxOf(kept.landmarks.transpose()), box) > 0.5;
+            return detection::overlap(regression::boundingBox(kept.landmarks), box) > 0.5;
           }))
         continue;
       checked.state = std::move(state);
@@ -117,8 +112,8 @@ class TrackCheckNode : public Node {
   bool judge(FaceTrack& face, TrackState& state) const {
     const cv::Mat& gray = state.gray;
     const Eigen::Matrix2Xd points = face.landmarks.transpose();
-    const double iod = interOcular(points);
-    const cv::Rect2d box = boxOf(points);
+    const double iod = dataset::interOcularDistance(face.landmarks);
+    const cv::Rect2d box = regression::boundingBox(face.landmarks);
     const cv::Rect2d image(0, 0, gray.cols, gray.rows);
     const double displacement = iod > 0 ? state.shape.displacements.colwise().norm().mean() / iod : INFINITY;
     if (!(iod > 2.0) || !points.allFinite() || (box & image).area() < 0.5 * box.area() ||
@@ -135,7 +130,7 @@ class TrackCheckNode : public Node {
     const std::deque<double>& history = state.displacementHistory;
     if (state.regressedDisplacements && state.spikeFrames == 0) {
       if (!history.empty() && static_cast<int>(history.size()) >= spikeHistory_ / 2) {
-        const double usual = median(history);
+        const double usual = historyMedian(history);
         const auto settled = std::min<std::ptrdiff_t>(settledFrames_, std::ssize(history));
         const double before = *std::max_element(history.end() - settled, history.end());
         if (displacement > newUserSpike_ * usual && before < newUserSettled_ * usual) {

@@ -20,6 +20,7 @@
 #include "framework/node.h"
 #include "nodes/types/adaptation_packets.h"
 #include "nodes/types/video_frame.h"
+#include "nodes/dataset/dataset.h"
 #include "nodes/detection/face_detector.h"
 #include "nodes/face_model/face_model.h"
 #include "nodes/fitting/fitting.h"
@@ -74,15 +75,17 @@ class TrackStartNode : public Node {
       principalPoint_ = {0.5 * (gray.cols - 1), 0.5 * (gray.rows - 1)};
       if (focalSteps_ == 0) focal_ = initialFocal_ > 0 ? initialFocal_ : gray.cols;
     }
-    std::vector<FaceTrack> tracks = carriedTracks(ctx);
-    if (ctx.has("CALIBRATION")) applyCalibrations(ctx.get<adaptation::Calibrations>("CALIBRATION"), tracks);
-    for (FaceTrack& track : tracks) {
-      auto state = editState(track);
-      state->camera = {focal_, principalPoint_};
-      state->gray = gray;
-      track.focal = focal_;
-      track.state = std::move(state);
+    const adaptation::Calibrations* calibrations =
+        ctx.has("CALIBRATION") ? &ctx.get<adaptation::Calibrations>("CALIBRATION") : nullptr;
+    double distanceScale = 1;
+    if (calibrations && calibrations->focalSteps > focalSteps_ && calibrations->focal > 0) {
+      // Same image size under the new focal length: the faces' distances scale with it.
+      distanceScale = calibrations->focal / focal_;
+      focal_ = calibrations->focal;
+      focalSteps_ = calibrations->focalSteps;
     }
+    static const std::vector<adaptation::UserCalibration> noUsers;
+    std::vector<FaceTrack> tracks = carriedTracks(ctx, gray, calibrations ? calibrations->users : noUsers, distanceScale);
     if (ctx.has("FACES")) startFromBoxes(gray, ctx.get<FaceDetections>("FACES").boxes, tracks);
 
     seeded_.clear();
@@ -95,13 +98,15 @@ class TrackStartNode : public Node {
   }
 
  private:
-  // Last frame's surviving tracks, each starting from its final shape vector; the tracks
-  // seeded last frame that did not survive leave their users for the next new track.
-  std::vector<FaceTrack> carriedTracks(const ProcessContext& ctx) {
+  // Last frame's surviving tracks on this frame, each starting from its final shape vector,
+  // under the users' latest identities and the camera's focal length; the tracks seeded last
+  // frame that did not survive leave their users for the next new track.
+  std::vector<FaceTrack> carriedTracks(const ProcessContext& ctx, const cv::Mat& gray,
+                                       const std::vector<adaptation::UserCalibration>& users, double distanceScale) {
     std::vector<FaceTrack> tracks;
     if (ctx.has("PREVIOUS"))
       for (const FaceTrack& previous : ctx.get<FaceTracks>("PREVIOUS").faces) {
-        if (!previous.state || !seeded_.count(previous.id)) continue;  // not one of ours
+        if (!seeded_.count(previous.id)) continue;  // not one of ours
         FaceTrack track = previous;
         auto state = editState(previous);
         state->beforePrevious = std::move(state->previous);
@@ -115,6 +120,16 @@ class TrackStartNode : public Node {
           state->spikeFrames = 0;
           state->previousFit.reset();
         }
+        state->previous->pose.translation.z() *= distanceScale;
+        if (state->beforePrevious) state->beforePrevious->pose.translation.z() *= distanceScale;
+        for (const auto& user : users)
+          if (track.user == user.user && user.calibration.steps > state->calibrationSteps) {
+            state->evaluator = std::make_shared<face::LandmarkEvaluator>(*faceModel_, user.calibration.identity);
+            state->calibrationSteps = user.calibration.steps;
+          }
+        state->camera = {focal_, principalPoint_};
+        state->gray = gray;
+        track.focal = focal_;
         track.state = std::move(state);
         tracks.push_back(std::move(track));
       }
@@ -124,32 +139,9 @@ class TrackStartNode : public Node {
     return tracks;
   }
 
-  void applyCalibrations(const adaptation::Calibrations& calibrations, std::vector<FaceTrack>& tracks) {
-    if (calibrations.focalSteps > focalSteps_ && calibrations.focal > 0) {
-      // Same image size under the new focal length: the faces' distances scale with it.
-      const double scale = calibrations.focal / focal_;
-      for (FaceTrack& track : tracks) {
-        auto state = editState(track);
-        if (state->previous) state->previous->pose.translation.z() *= scale;
-        if (state->beforePrevious) state->beforePrevious->pose.translation.z() *= scale;
-        track.state = std::move(state);
-      }
-      focal_ = calibrations.focal;
-      focalSteps_ = calibrations.focalSteps;
-    }
-    for (const auto& user : calibrations.users)
-      for (FaceTrack& track : tracks)
-        if (track.user == user.user && user.calibration.steps > track.state->calibrationSteps) {
-          auto state = editState(track);
-          state->evaluator = std::make_shared<face::LandmarkEvaluator>(*faceModel_, user.calibration.identity);
-          state->calibrationSteps = user.calibration.steps;
-          track.state = std::move(state);
-        }
-  }
-
   void startFromBoxes(const cv::Mat& gray, const std::vector<cv::Rect2d>& boxes, std::vector<FaceTrack>& tracks) {
     auto iou = [&](const FaceTrack& t, const cv::Rect2d& box) {
-      return detection::overlap(boxOf(t.landmarks.transpose()), box);
+      return detection::overlap(regression::boundingBox(t.landmarks), box);
     };
     for (const cv::Rect2d& box : boxes) {
       auto best = std::max_element(tracks.begin(), tracks.end(),
@@ -188,9 +180,9 @@ class TrackStartNode : public Node {
     state->camera = {focal_, principalPoint_};
     state->gray = gray;
     const regression::Points2d points = landmarks_->predictReboxed(gray, box, 2, landmarkGuesses_);
-    if (!(interOcular(points.transpose()) > 2.0)) return std::nullopt;
+    if (!(dataset::interOcularDistance(points) > 2.0)) return std::nullopt;
     const fitting::ShapeFit fit = fitter_->fitShape({points, principalPoint_}, state->evaluator->identity(), focal_);
-    state->previous = ShapeVector{fit.expression, fit.pose, fit.displacement.transpose()};
+    state->previous = toShapeVector(fit);
     track.id = nextTrackId_++;
     track.landmarks = points;
     track.focal = focal_;

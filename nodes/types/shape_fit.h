@@ -6,6 +6,7 @@
 
 #include "nodes/face_model/landmarks.h"
 #include "nodes/types/face_track.h"
+#include "nodes/types/shape_vector.h"
 
 namespace dde::fitting {
 
@@ -25,3 +26,21 @@ struct ShapeFit {
 };
 
 }  // namespace dde::fitting
+
+namespace dde::tracking {
+
+// A fit as the shape vector P = (e, R, t, D) the tracker carries, and back.
+inline ShapeVector toShapeVector(const fitting::ShapeFit& fit) {
+  return {fit.expression, fit.pose, fit.displacement.transpose()};
+}
+inline fitting::ShapeFit toShapeFit(const ShapeVector& shape, const face::LandmarkBindings& bindings) {
+  fitting::ShapeFit fit;
+  fit.expression = shape.expression;
+  fit.pose = shape.pose;
+  fit.displacement = shape.displacements.transpose();
+  fit.bindings = bindings;
+  fit.meanResidual = shape.displacements.colwise().norm().mean();
+  return fit;
+}
+
+}  // namespace dde::tracking

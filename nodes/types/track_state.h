@@ -6,9 +6,12 @@
 // Each stage copies the state it changes (packets are shared and never modified).
 #pragma once
 
+#include <algorithm>
 #include <deque>
 #include <memory>
 #include <optional>
+#include <stdexcept>
+#include <string>
 
 #include <opencv2/core.hpp>
 
@@ -43,20 +46,21 @@ struct TrackState {
   bool newUser = false;                    // someone else sat down: TrackStart starts a new user next frame
 };
 
-inline constexpr int kLeftEyeOuter = 45, kRightEyeOuter = 36;
-
-inline double interOcular(const Eigen::Matrix2Xd& points) {
-  return (points.col(kLeftEyeOuter) - points.col(kRightEyeOuter)).norm();
-}
-
-inline cv::Rect2d boxOf(const Eigen::Matrix2Xd& points) {
-  const Eigen::Vector2d low = points.rowwise().minCoeff(), high = points.rowwise().maxCoeff();
-  return {low.x(), low.y(), high.x() - low.x(), high.y() - low.y()};
+// The face's state; throws, naming the face, when it comes from no TrackStart.
+inline const TrackState& stateOf(const FaceTrack& face) {
+  if (!face.state || !face.state->evaluator)
+    throw std::invalid_argument("face " + std::to_string(face.id) +
+                                " has no tracker state: the tracker's stages start with a TrackStart node");
+  return *face.state;
 }
 
 // The face's state, for a stage to change: a copy of what it received.
-inline std::shared_ptr<TrackState> editState(const FaceTrack& face) {
-  return std::make_shared<TrackState>(face.state ? *face.state : TrackState{});
+inline std::shared_ptr<TrackState> editState(const FaceTrack& face) { return std::make_shared<TrackState>(stateOf(face)); }
+
+// The median of a history the tracker keeps (the upper of the middle two for an even count).
+inline double historyMedian(std::deque<double> values) {
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
 }
 
 // Sets the shape vector's pose and ARKit weights on the public face (landmarks stay as they are).

@@ -14,6 +14,7 @@
 #include "nodes/types/video_frame.h"
 #include "nodes/dataset/dataset.h"
 #include "nodes/face_model/face_model.h"
+#include "nodes/regression/landmark_model_2d.h"
 #include "nodes/types/face_detections.h"
 #include "nodes/types/track_state.h"
 
@@ -38,8 +39,6 @@ const dataset::LabelledFace* photo() {
 }
 
 capture::VideoFrame photoFrame(std::int64_t index) { return {cv::imread(photo()->image.string()), index, 0.04 * index}; }
-
-cv::Rect2d boxOfPoints(const dataset::Landmarks& points) { return boxOf(points.transpose()); }
 
 double meanError(const Landmarks2d& found, const dataset::Landmarks& truth) {
   return (found - truth).rowwise().norm().mean() / dataset::interOcularDistance(truth);
@@ -66,7 +65,7 @@ FaceTrack modelFace(int id, std::uint64_t user, const Eigen::VectorXd& e, double
   state->shape.pose.translation = {x, 0, 60};
   const face::Landmarks projected = evaluator->evaluate(e, state->shape.pose, state->camera);
   state->bindings = projected.bindings;
-  const double iod = interOcular(projected.image);
+  const double iod = dataset::interOcularDistance(projected.image.transpose());
   state->shape.displacements = Eigen::Matrix2Xd::Constant(2, face::kLandmarkCount, dScale * iod / std::sqrt(2.0));
   state->previous = state->shape;
   FaceTrack face;
@@ -94,7 +93,7 @@ FaceTracks asChecked(FaceTracks tracks) {
 // The photo's face started from its landmark box and regressed once (TrackStart, DdeRegression).
 FaceTracks regressedPhoto() {
   NodeRunner start("TrackStart");
-  start.push("FRAME", photoFrame(0), 0).push("FACES", boxes({boxOfPoints(photo()->points)}), 0);
+  start.push("FRAME", photoFrame(0), 0).push("FACES", boxes({regression::boundingBox(photo()->points)}), 0);
   start.run();
   NodeRunner regress("DdeRegression");
   regress.push("TRACKS", start.values<FaceTracks>("TRACKS").front(), 0);
@@ -108,7 +107,7 @@ FaceTracks regressedPhoto() {
 TEST(TrackStart, StartsATrackFromABoxAndCarriesItIntoTheNextFrame) {
   REQUIRE_PHOTO();
   NodeRunner runner("TrackStart");
-  runner.push("FRAME", photoFrame(0), 0).push("FACES", boxes({boxOfPoints(photo()->points)}), 0);
+  runner.push("FRAME", photoFrame(0), 0).push("FACES", boxes({regression::boundingBox(photo()->points)}), 0);
   runner.run();
   const FaceTracks started = runner.values<FaceTracks>("TRACKS").front();
   ASSERT_EQ(started.faces.size(), 1u);
@@ -119,7 +118,7 @@ TEST(TrackStart, StartsATrackFromABoxAndCarriesItIntoTheNextFrame) {
   EXPECT_LT(meanError(face.landmarks, photo()->points), 0.15) << "the 2D regressor's start is near the face";
 
   NodeRunner next("TrackStart");
-  next.push("FRAME", photoFrame(0), 0).push("FACES", boxes({boxOfPoints(photo()->points)}), 0);
+  next.push("FRAME", photoFrame(0), 0).push("FACES", boxes({regression::boundingBox(photo()->points)}), 0);
   next.push("FRAME", photoFrame(1), 1).push("PREVIOUS", asChecked(started), 1).push("FACES", FaceDetections{}, 1);
   next.run();
   const FaceTracks carried = next.values<FaceTracks>("TRACKS").back();
@@ -132,7 +131,7 @@ TEST(TrackStart, StartsATrackFromABoxAndCarriesItIntoTheNextFrame) {
 
 TEST(TrackStart, ABoxThatOverlapsATrackOnlyPartlyRestartsItForTheSameUser) {
   REQUIRE_PHOTO();
-  const cv::Rect2d box = boxOfPoints(photo()->points);
+  const cv::Rect2d box = regression::boundingBox(photo()->points);
   const cv::Rect2d shifted(box.x + 0.6 * box.width, box.y, box.width, box.height);  // IoU 0.25
   for (const auto& [second, restarted] : {std::pair{box, false}, std::pair{shifted, true}}) {
     NodeRunner runner("TrackStart");
@@ -152,7 +151,7 @@ TEST(TrackStart, ABoxThatOverlapsATrackOnlyPartlyRestartsItForTheSameUser) {
 
 TEST(TrackStart, ALostTrackLeavesItsUserToTheNextAndANewUserGetsANumber) {
   REQUIRE_PHOTO();
-  const cv::Rect2d box = boxOfPoints(photo()->points);
+  const cv::Rect2d box = regression::boundingBox(photo()->points);
   NodeRunner runner("TrackStart");
   runner.push("FRAME", photoFrame(0), 0).push("FACES", boxes({box}), 0);
   runner.run();
