@@ -43,15 +43,9 @@ class FrameSelectionNode : public Node {
 
   void process(ProcessContext& ctx) override {
     FaceTracks out = ctx.get<FaceTracks>("TRACKS");
-    std::map<int, Selection> kept;
-    for (FaceTrack& face : out.faces) {
-      Selection& selection = kept[face.id];
-      if (auto known = selections_.find(face.id); known != selections_.end() && known->second.user == face.user)
-        selection = std::move(known->second);
-      else
-        selection = {face.user, 0, adaptation::KeyframeSelector(options_)};
-    }
-    selections_ = std::move(kept);
+    selections_ = keptPerUser(selections_, out.faces, [&](std::uint64_t user) {
+      return Selection{user, 0, adaptation::KeyframeSelector(options_)};
+    });
     if (ctx.has("CALIBRATION"))
       for (const auto& user : ctx.get<adaptation::Calibrations>("CALIBRATION").users)
         for (auto& [id, selection] : selections_)

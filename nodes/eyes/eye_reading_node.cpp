@@ -50,15 +50,8 @@ class EyeReadingNode : public Node {
 
   void process(ProcessContext& ctx) override {
     FaceTracks out = ctx.get<FaceTracks>("TRACKS");
-    std::map<int, Ratios> kept;
-    for (FaceTrack& face : out.faces) {
-      Ratios& ratios = kept[face.id];
-      if (auto known = ratios_.find(face.id); known != ratios_.end() && known->second.user == face.user)
-        ratios = std::move(known->second);
-      ratios.user = face.user;
-      read(face, ratios);
-    }
-    ratios_ = std::move(kept);
+    ratios_ = keptPerUser(ratios_, out.faces, [](std::uint64_t user) { return Ratios{user, {}}; });
+    for (FaceTrack& face : out.faces) read(face, ratios_.at(face.id));
     ctx.emit("TRACKS", std::move(out));
   }
 

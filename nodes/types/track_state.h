@@ -8,10 +8,12 @@
 
 #include <algorithm>
 #include <deque>
+#include <map>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -56,6 +58,20 @@ inline const TrackState& stateOf(const FaceTrack& face) {
 
 // The face's state, for a stage to change: a copy of what it received.
 inline std::shared_ptr<TrackState> editState(const FaceTrack& face) { return std::make_shared<TrackState>(stateOf(face)); }
+
+// What a stage remembers per track (an Entry with a `user` field), for this frame's faces: a
+// track's entry while the same user is on it, fresh(user) for a new track or a new user; the
+// tracks that ended are forgotten.
+template <class Entry, class Fresh>
+std::map<int, Entry> keptPerUser(std::map<int, Entry>& known, const std::vector<FaceTrack>& faces, Fresh fresh) {
+  std::map<int, Entry> kept;
+  for (const FaceTrack& face : faces) {
+    auto found = known.find(face.id);
+    const bool same = found != known.end() && found->second.user == face.user;
+    kept.emplace(face.id, same ? std::move(found->second) : fresh(face.user));
+  }
+  return kept;
+}
 
 // The median of a history the tracker keeps (the upper of the middle two for an even count).
 inline double historyMedian(std::deque<double> values) {
