@@ -1,9 +1,16 @@
 # Training configuration of the default DDE regressor (models/dde.bin): the boosted regressor
 # of Cao et al. 2012 on the DDE shape vector P = (e, R, t, D) (paper §4.1, §6), trained by
-#   build/dde fit --images $DDE_DATA_DIR/faces --split train --out build/train.ddefit   (~7 min)
+#   build/dde fit --images $DDE_DATA_DIR/faces --split train --out build/train.ddefit   (~5 min)
 #   build/dde train --config models/dde.yaml --fits build/train.ddefit --out models/dde.bin \
-#       --synthesis-sheet docs/images/expression_synthesis.jpg                          (~15 min)
-# on the train split only (never the validation split), photos and mirrors as fitted.
+#       --synthesis-sheet docs/images/expression_synthesis.jpg                          (~17 min)
+# on the train split only (never the validation split), photos and mirrors as fitted, with the
+# face model tools/setup.sh builds (ICT-FaceKit and models/landmark_offsets.txt). The offsets
+# came from fits made without them (models/expressions.md, stage 8):
+#   build/dde model build --landmark-offsets '' --out build/face_model_plain.ddem
+#   build/dde fit --model build/face_model_plain.ddem --images $DDE_DATA_DIR/faces --split train \
+#       --out build/train_plain.ddefit
+#   build/dde model offsets --fits build/train_plain.ddefit --model build/face_model_plain.ddem
+#   build/dde model build
 model: dde
 regressor:
   stages: 30              # measured 5.10% vs 5.31% for the paper's 15 x 300 (same 4,500 ferns, basis 60 vs 30)

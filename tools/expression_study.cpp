@@ -165,8 +165,7 @@ int run_clip(const std::string& video, const std::string& out, const std::string
   if (!capture.isOpened()) throw std::runtime_error("cannot open " + video);
   std::FILE* csv = std::fopen(out.c_str(), "w");
   if (!csv) throw std::runtime_error("cannot write " + out);
-  const std::vector<std::string> names = {"mouthSmile_L", "mouthSmile_R", "eyeBlink_L", "eyeBlink_R", "jawOpen",
-                                          "browInnerUp_L", "browInnerUp_R"};
+  const std::vector<std::string>& names = model.expressionNames();
   std::fprintf(csv, "frame,mouth_width,eye_open_r,eye_open_l,brow_height,d_mouth,d_lids");
   for (const auto& n : names) std::fprintf(csv, ",raw_%s", n.c_str());
   for (const auto& n : names) std::fprintf(csv, ",post_%s", n.c_str());

@@ -48,4 +48,4 @@ else
 fi
 cmake -S . -B "$build_dir" -G Ninja -DDDE_SANITIZE="$sanitize" "${flags[@]}"
 cmake --build "$build_dir" -j "$(nproc)"
-"$build_dir/dde" model build --out "$build_dir/face_model.ddem"  # the face model (nodes/face_model) from ICT-FaceKit
+"$build_dir/dde" model build --out "$build_dir/face_model.ddem"  # the face model (nodes/face_model) from ICT-FaceKit and models/landmark_offsets.txt

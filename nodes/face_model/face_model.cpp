@@ -322,6 +322,14 @@ void FaceModel::measureContourFractions() {
   std::sort(contourFractions_.begin(), contourFractions_.end());
 }
 
+void FaceModel::setLandmarkOffsets(const Eigen::Matrix3Xd& offsets) {
+  if (offsets.cols() != kLandmarkCount || !offsets.allFinite())
+    throw ModelError("landmark offsets: expected 68 finite 3D offsets, got " + std::to_string(offsets.cols()));
+  if (!offsets.leftCols<kContourLandmarkCount>().isZero(0))
+    throw ModelError("landmark offsets: the contour landmarks 0-16 slide along the silhouette and take none");
+  landmarkOffsets_ = offsets;
+}
+
 void FaceModel::prepareLandmarkData() {
   // The landmark fits' view of the expressions (landmark_expressions.h).
   landmarkExpressionBounds_ = Eigen::VectorXd::Ones(expressionCount());

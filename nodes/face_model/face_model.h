@@ -126,6 +126,16 @@ class FaceModel {
   // internal landmarks 17-67 always use these vertices.
   const std::array<int, kLandmarkCount>& landmarkVertices() const { return landmarkVertices_; }
 
+  // Where the labellers place each internal landmark beside its vertex (3 x 68, model space,
+  // cm; zero for the contour 0-16, which slides): the median over the training photos of the
+  // labelled point minus the fit without expression (`dde model offsets`). Without them the
+  // fits' expressions stood in for the labelling convention: mouthFrown, browDown, cheekSquint
+  // and noseSneer at 0.2-0.3 on ordinary faces (models/expressions.md, stage 8). Landmark
+  // evaluation adds them; the mesh does not.
+  const Eigen::Matrix3Xd& landmarkOffsets() const { return landmarkOffsets_; }
+  // Throws ModelError unless OFFSETS is 3 x 68, finite and zero on the contour.
+  void setLandmarkOffsets(const Eigen::Matrix3Xd& offsets);
+
   // Contour candidate lines and, per contour landmark 0-16, its arc-length fraction in [0,1]
   // along the projected silhouette curve (measured on the frontal neutral at build time).
   const std::vector<ContourLine>& contourLines() const { return contourLines_; }
@@ -186,6 +196,7 @@ class FaceModel {
   Eigen::MatrixXf expressionBasis_;
   std::vector<std::string> expressionNames_;
   std::array<int, kLandmarkCount> landmarkVertices_{};
+  Eigen::Matrix3Xd landmarkOffsets_ = Eigen::Matrix3Xd::Zero(3, kLandmarkCount);
   std::vector<ContourLine> contourLines_;
   std::array<double, kContourLandmarkCount> contourFractions_{};
   std::vector<int> mirrorVertex_;

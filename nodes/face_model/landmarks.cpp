@@ -31,6 +31,9 @@ void LandmarkEvaluator::setIdentity(const Eigen::VectorXd& u) {
   slotPositions_.resize(3, slots);
   for (int s = 0; s < slots; ++s)
     slotPositions_.col(s) = m.neutral_.col(m.landmarkSlotVertices_[s]).cast<double>() + positions.segment<3>(3 * s);
+  // The labelling convention of the internal landmarks (FaceModel::landmarkOffsets).
+  for (int k = kContourLandmarkCount; k < kLandmarkCount; ++k)
+    slotPositions_.col(m.slotOfVertex_[m.landmarkVertices_[k]]) += m.landmarkOffsets_.col(k);
   slotNormals_ = m.slotNeutralNormals_ + (m.slotIdentityNormalDeltas_ * identity_).reshaped(3, slots);
   slotSilhouetteState_.resize(6, slots);
   slotSilhouetteState_.topRows<3>() = slotPositions_.cast<float>();

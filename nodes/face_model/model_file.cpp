@@ -1,4 +1,5 @@
-// The binary model file (".ddem"): little-endian, version 2 (version 1 had no eyeballs).
+// The binary model file (".ddem"): little-endian, version 3 (version 1 had no eyeballs,
+// version 2 no landmark offsets).
 //
 //   "DDEFACE\0"  uint32 version
 //   uint32 vertexCount, triangleCount, identityCount, expressionCount
@@ -10,6 +11,7 @@
 //   uint32 n + float64 landmarkVarianceExplained[n]
 //   uint32 eyeCount (2: left, right), per eye: uint32 n, t; float32 vertices[3n];
 //     int32 triangles[3t]; float32 centre[3], forward[3], radius; float32 identityShift[3 x N]
+//   float64 landmarkOffsets[3 x 68]
 //   uint64 checksum of every byte before it (FNV-1a over 64-bit words)
 #include <bit>
 #include <cmath>
@@ -27,7 +29,7 @@ static_assert(std::endian::native == std::endian::little, "the model file is lit
 namespace {
 
 constexpr char kMagic[8] = {'D', 'D', 'E', 'F', 'A', 'C', 'E', '\0'};
-constexpr std::uint32_t kVersion = 2;
+constexpr std::uint32_t kVersion = 3;
 
 std::uint64_t checksum(const char* data, std::size_t size) {
   std::uint64_t hash = 14695981039346656037ull;  // FNV-1a offset basis and prime
@@ -134,6 +136,7 @@ class FaceModelIo {
       w.put(eye.radius);
       w.bytes(eye.identityShift.data(), sizeof(float) * eye.identityShift.size());
     }
+    w.bytes(model.landmarkOffsets_.data(), sizeof(double) * model.landmarkOffsets_.size());
     w.put(checksum(w.buffer().data(), w.buffer().size()));
 
     // Write beside the target and rename, so a reader never sees half a file.
@@ -240,6 +243,13 @@ class FaceModelIo {
       if (!(std::abs(eye.forward.norm() - 1) < 1e-3f) || !(eye.radius > 0) || !eye.centre.allFinite() ||
           !eye.vertices.allFinite() || !eye.identityShift.allFinite())
         r.fail("has an implausible eyeball");
+    }
+    Eigen::Matrix3Xd offsets(3, kLandmarkCount);
+    r.bytes(offsets.data(), sizeof(double) * offsets.size());
+    try {
+      model.setLandmarkOffsets(offsets);
+    } catch (const ModelError&) {
+      r.fail("has implausible landmark offsets");
     }
     if (!r.atEnd()) r.fail("has unexpected bytes after its data");
 

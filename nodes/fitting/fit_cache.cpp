@@ -3,6 +3,7 @@
 #include "framework/binary_io.h"
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <string_view>
 
@@ -100,6 +101,34 @@ FitCache loadFitCache(const fs::path& file) {
   } catch (const BinaryFileError& error) {
     throw FitCacheError(error.what());
   }
+}
+
+Eigen::Matrix3Xd medianLandmarkOffsets(const face::FaceModel& model, const FitCache& cache) {
+  if (cache.faces.empty()) throw FitCacheError("landmark offsets: the fit cache has no faces");
+  constexpr int kFirst = face::kContourLandmarkCount;
+  std::vector<std::array<std::vector<double>, 3>> increments(face::kLandmarkCount);
+  const Eigen::VectorXd noExpression = Eigen::VectorXd::Zero(model.expressionCount());
+  for (const FittedFace& face : cache.faces) {
+    const face::LandmarkEvaluator user(model, face.identity);
+    const face::RigidPose pose{face.rotation, face.translation};
+    const auto projected = user.evaluate(noExpression, pose, {face.focal, face.principalPoint}, &face.bindings);
+    const Eigen::Matrix3Xd points = user.modelPoints(noExpression, face.bindings);
+    for (int k = kFirst; k < face::kLandmarkCount; ++k) {
+      const Eigen::Vector2d image = face.points.row(k).transpose() - projected.image.col(k);
+      const double depth = (face.rotation * points.col(k) + face.translation).z();
+      const Eigen::Vector3d offset = face.rotation.conjugate() * Eigen::Vector3d(image.x(), image.y(), 0) * (depth / face.focal);
+      for (int axis = 0; axis < 3; ++axis) increments[k][axis].push_back(offset[axis]);
+    }
+  }
+  Eigen::Matrix3Xd offsets = model.landmarkOffsets();
+  for (int k = kFirst; k < face::kLandmarkCount; ++k) {
+    for (int axis = 0; axis < 3; ++axis) {
+      std::vector<double>& v = increments[k][axis];
+      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+      offsets(axis, k) += v[v.size() / 2];
+    }
+  }
+  return offsets;
 }
 
 }  // namespace dde::fitting

@@ -64,6 +64,11 @@ struct FitCache {
   std::vector<FittedFace> faces;
 };
 
+// The landmark offsets of the fits' model plus, per internal landmark, the median over the
+// cache's fits of the labelled point minus the fit's projection without expression, carried
+// back into model space at the point's depth (FaceModel::landmarkOffsets; contour 0-16 zero).
+Eigen::Matrix3Xd medianLandmarkOffsets(const face::FaceModel& model, const FitCache& cache);
+
 // Writes atomically (temporary file renamed into place). Throws FitCacheError on I/O failure.
 void saveFitCache(const std::filesystem::path& file, const FitCache& cache);
 

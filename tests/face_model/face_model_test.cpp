@@ -14,6 +14,7 @@
 #include "nodes/face_model/arkit.h"
 #include "nodes/face_model/face_model.h"
 #include "nodes/face_model/ict_folder.h"
+#include "nodes/face_model/landmark_offsets.h"
 #include "nodes/face_model/landmarks.h"
 #include "tests/face_model/test_model.h"
 
@@ -528,6 +529,56 @@ TEST_F(ModelFileTest, RoundTripKeepsEverything) {
   EXPECT_EQ(a.image, b.image);
 }
 
+// Offsets that look like a labelling convention: internal landmarks moved by up to 3 mm.
+Eigen::Matrix3Xd someOffsets() {
+  Eigen::Matrix3Xd offsets = Eigen::Matrix3Xd::Zero(3, kLandmarkCount);
+  for (int k = kContourLandmarkCount; k < kLandmarkCount; ++k)
+    offsets.col(k) << 0.3 * std::sin(k), 0.2 * std::cos(3.0 * k), 0.05 * std::sin(7.0 * k);
+  return offsets;
+}
+
+TEST_F(ModelFileTest, LandmarkOffsetsMoveTheLandmarksAndRoundTrip) {
+  FaceModel model = testModel();
+  const RigidPose pose = headPose(20, 5);
+  const Landmarks before = LandmarkEvaluator(model).evaluate({}, pose, webcam());
+  model.setLandmarkOffsets(someOffsets());
+  const Landmarks after = LandmarkEvaluator(model).evaluate({}, pose, webcam());
+  for (int k = kContourLandmarkCount; k < kLandmarkCount; ++k) {
+    // Each internal landmark is the projection of its vertex moved by the offset; the mesh stays.
+    const Eigen::Vector3d moved = before.camera.col(k) + pose.rotation * someOffsets().col(k);
+    const Eigen::Vector2d expected = webcam().focal * moved.head<2>() / moved.z() + webcam().principalPoint;
+    EXPECT_LT((after.image.col(k) - expected).norm(), 1e-6) << "landmark " << k;
+  }
+  EXPECT_EQ(model.neutral(), testModel().neutral());
+
+  const auto path = file("offsets.ddem");
+  model.save(path);
+  EXPECT_EQ(FaceModel::load(path).landmarkOffsets(), model.landmarkOffsets());
+
+  Eigen::Matrix3Xd onTheContour = someOffsets();
+  onTheContour(0, 3) = 0.1;
+  EXPECT_THROW(model.setLandmarkOffsets(onTheContour), ModelError);
+  EXPECT_THROW(model.setLandmarkOffsets(Eigen::Matrix3Xd::Zero(3, 5)), ModelError);
+}
+
+TEST_F(ModelFileTest, LandmarkOffsetsFileRoundTripsAndNamesABadLine) {
+  const auto path = file("offsets.txt");
+  writeLandmarkOffsets(path, someOffsets(), "a test\nof two lines");
+  EXPECT_LT((readLandmarkOffsets(path) - someOffsets()).cwiseAbs().maxCoeff(), 1e-5);
+
+  std::string text = readBytes(path);
+  text.replace(text.find("\n20 "), 5, "\n20 x ");
+  writeBytes(path, text);
+  try {
+    readLandmarkOffsets(path);
+    FAIL() << "a damaged line was read";
+  } catch (const ModelError& error) {
+    EXPECT_NE(std::string(error.what()).find(path.string() + "', line"), std::string::npos) << error.what();
+  }
+  writeBytes(path, "# nothing but a comment\n0 0 0 0\n");
+  EXPECT_THROW(readLandmarkOffsets(path), ModelError);  // 67 landmarks missing
+}
+
 TEST_F(ModelFileTest, TruncatedCorruptMissingAndForeignFilesAreRejectedClearly) {
   const auto path = file("model.ddem");
   testModel().save(path);
@@ -557,7 +608,7 @@ TEST_F(ModelFileTest, TruncatedCorruptMissingAndForeignFilesAreRejectedClearly) 
   message = loadError(foreign);
   EXPECT_NE(message.find("not a DDE face model"), std::string::npos) << message;
 
-  // A file of the previous format version (1, without eyeballs) names both versions.
+  // A file of an older format version (1, without eyeballs) names both versions.
   const auto old = file("old.ddem");
   std::string older = bytes;
   const std::uint32_t one = 1;
@@ -565,7 +616,7 @@ TEST_F(ModelFileTest, TruncatedCorruptMissingAndForeignFilesAreRejectedClearly) 
   writeBytes(old, older);
   message = loadError(old);
   EXPECT_NE(message.find(old.string()), std::string::npos) << message;
-  EXPECT_NE(message.find("format version 1, this program reads version 2"), std::string::npos) << message;
+  EXPECT_NE(message.find("format version 1, this program reads version 3"), std::string::npos) << message;
   EXPECT_NE(message.find("dde model build"), std::string::npos) << message;
 
   const auto missing = file("missing.ddem");

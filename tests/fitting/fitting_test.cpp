@@ -459,6 +459,43 @@ std::string loadError(const fs::path& file) {
 
 }  // namespace
 
+// Labels placed by a convention (each internal landmark moved off its vertex) on faces whose
+// fits are known: the median offset over the fits is that convention, though a third of the
+// faces smile; from a model that already has it, nothing is left to add.
+TEST(FitCache, MedianLandmarkOffsetsFindTheLabellingConvention) {
+  Eigen::Matrix3Xd convention = Eigen::Matrix3Xd::Zero(3, dataset::kLandmarkCount);
+  for (int k = face::kContourLandmarkCount; k < dataset::kLandmarkCount; ++k)
+    convention.col(k) << 0.2 * std::sin(k), 0.15 * std::cos(2.0 * k), 0;
+  face::FaceModel labelled = model();
+  labelled.setLandmarkOffsets(convention);
+  std::mt19937 random(5);
+  fitting::FitCache cache;
+  for (int i = 0; i < 9; ++i) {
+    Truth truth;
+    truth.identity = someIdentity(random);
+    truth.expression = Eigen::VectorXd::Zero(model().expressionCount());
+    if (i % 3 == 0) truth.expression[model().expressionIndex("mouthSmile_L")] = 0.6;
+    truth.pose = headPose(0, 0, 0, {2.0 * (i % 3) - 2, 1.0 * (i / 3) - 1, 40.0 + 5 * i});
+    fitting::FittedFace face;
+    face.name = "afw/synthetic_" + std::to_string(i);
+    face.focal = truth.focal;
+    face.principalPoint = truth.principal;
+    face.identity = truth.identity;
+    face.expression = truth.expression;
+    face.rotation = truth.pose.rotation;
+    face.translation = truth.pose.translation;
+    const face::LandmarkEvaluator evaluator(labelled, truth.identity);
+    const auto landmarks = evaluator.evaluate(truth.expression, truth.pose, {truth.focal, truth.principal});
+    face.points = landmarks.image.transpose();
+    face.bindings = landmarks.bindings;
+    cache.faces.push_back(face);
+  }
+  const Eigen::Matrix3Xd found = fitting::medianLandmarkOffsets(model(), cache);
+  EXPECT_LT((found - convention).cwiseAbs().maxCoeff(), 0.01) << "cm";
+  EXPECT_TRUE(found.leftCols<face::kContourLandmarkCount>().isZero(0));
+  EXPECT_LT((fitting::medianLandmarkOffsets(labelled, cache) - convention).cwiseAbs().maxCoeff(), 0.01);
+}
+
 TEST(FitCache, RoundTripsEveryField) {
   const fs::path file = fs::temp_directory_path() / ("dde_fit_cache_" + std::to_string(std::random_device{}()) + ".ddefit");
   auto cache = sampleCache();
