@@ -34,10 +34,11 @@ class DemAdaptationNode : public Node {
         .range(0.001, 10)
         .param<std::int64_t>("max_users", 16, "users remembered at once (the oldest is forgotten)")
         .range(1, 1000)
-        .param<double>("landmark_noise", 0.03,
+        .param<double>("landmark_noise", 0.05,
                        "the tracker's landmark noise, as a fraction of the face size (weighs the identity prior; "
-                       "measured on the sample clip: at 0.01 the identity runs away (|u| 38 after 6 keyframes) "
-                       "and the track is lost, at 0.03 it stays tracked)")
+                       "measured on the sample clips: at 0.01 the identity runs away and the track is lost, at "
+                       "0.03 a wide-open mouth can go to the identity and hold the mouth open for a second, at "
+                       "0.05 neither; models/expressions.md)")
         .range(0.0001, 1);
   }
 

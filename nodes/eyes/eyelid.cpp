@@ -20,7 +20,7 @@ constexpr int kCropHeight = kLidPixels;         // 1 eye width
 const appearance::CropFeatureLayout kFeatures{kCropWidth, kCropHeight, 2, 6, 8};
 const int kFeatureCount = kFeatures.count();
 
-const BinaryFormat kFileFormat{"DDEEYELD", 1, "eyelid model", "retrain it (dde train --config models/eyelids.yaml)"};
+const BinaryFormat kFileFormat{"DDEEYELD", 2, "eyelid model", "retrain it (dde train --config models/eyelids.yaml)"};
 
 // The crop of an eye from its corners (frame pixels), outer corner on the left; false when
 // the eye is too narrow or the crop leaves the frame.
@@ -92,7 +92,7 @@ std::optional<double> EyelidModel::opening(const cv::Mat& gray, const Eigen::Mat
     if (f.size() != weights.size()) return std::nullopt;
     sum += weights.dot(f) + bias;
   }
-  return std::max(0.0, sum / 3);
+  return std::max(0.0, (sum / 3 - readingOffset) / readingSlope);
 }
 
 void EyelidModel::save(const std::filesystem::path& file) const {
@@ -101,6 +101,8 @@ void EyelidModel::save(const std::filesystem::path& file) const {
   out.put<std::int32_t>(kLidPixels);
   out.putArray(weights.data(), static_cast<std::size_t>(weights.size()));
   out.put(bias);
+  out.put(readingOffset);
+  out.put(readingSlope);
   writeBinaryFile(file, kFileFormat, out.bytes());
 }
 
@@ -114,7 +116,11 @@ EyelidModel EyelidModel::load(const std::filesystem::path& file) {
   if (static_cast<int>(w.size()) != kFeatureCount) in.fail("made for another feature layout");
   model.weights = Eigen::Map<const Eigen::VectorXf>(w.data(), static_cast<Eigen::Index>(w.size()));
   model.bias = in.get<float>("bias");
+  model.readingOffset = in.get<float>("reading offset");
+  model.readingSlope = in.get<float>("reading slope");
   if (!model.weights.allFinite() || !std::isfinite(model.bias)) in.fail("weights are not finite");
+  if (!std::isfinite(model.readingOffset) || !(model.readingSlope > 0.05 && model.readingSlope < 20))
+    in.fail("has an implausible reading line");
   if (!in.atEnd()) in.fail("unexpected bytes after the model");
   return model;
 }
@@ -126,8 +132,8 @@ std::uint64_t EyelidTrainingConfig::fingerprint() const {
   return fnv1a64(text.str());
 }
 
-void addEyelidSamples(const cv::Mat& gray, const Eigen::Matrix2Xd& landmarks, int jitters, double jitterSigma,
-                      std::mt19937& random, std::vector<EyelidSample>& samples) {
+void addEyelidSamples(const cv::Mat& gray, const Eigen::Matrix2Xd& landmarks, std::uint32_t face, int jitters,
+                      double jitterSigma, std::mt19937& random, std::vector<EyelidSample>& samples) {
   std::normal_distribution<double> normal(0.0, 1.0);
   for (const bool leftEye : {true, false}) {
     const Eigen::Matrix<double, 2, 6> eye = landmarks.middleCols<6>(leftEye ? 42 : 36);
@@ -140,38 +146,75 @@ void addEyelidSamples(const cv::Mat& gray, const Eigen::Matrix2Xd& landmarks, in
           moved.col(corner) += jitterSigma * width * Eigen::Vector2d(normal(random), normal(random));
       }
       Eigen::VectorXf f = eyelidFeatures(gray, moved, leftEye);
-      if (f.size() > 0) samples.push_back({std::move(f), opening});
+      if (f.size() > 0) samples.push_back({std::move(f), opening, face});
     }
   }
 }
 
-EyelidModel trainEyelidModel(const std::vector<EyelidSample>& samples, const EyelidTrainingConfig& config) {
-  if (samples.size() < 2) throw std::runtime_error("eyelid training: fewer than two eye crops");
-  const Eigen::Index n = static_cast<Eigen::Index>(samples.size());
+namespace {
+
+// Ridge regression on the samples KEEP accepts.
+template <class Keep>
+EyelidModel ridgeRegression(const std::vector<EyelidSample>& samples, double ridge, Keep keep) {
+  Eigen::Index n = 0;
   const Eigen::Index m = samples.front().features.size();
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(m);
   double targetMean = 0;
-  for (const auto& s : samples) mean += s.features.cast<double>(), targetMean += s.opening;
+  for (const auto& s : samples)
+    if (keep(s)) mean += s.features.cast<double>(), targetMean += s.opening, ++n;
+  if (n < 2) throw std::runtime_error("eyelid training: fewer than two eye crops");
   mean /= static_cast<double>(n);
   targetMean /= static_cast<double>(n);
   Eigen::VectorXd scale = Eigen::VectorXd::Zero(m);
-  for (const auto& s : samples) scale += (s.features.cast<double>() - mean).cwiseAbs2();
+  for (const auto& s : samples)
+    if (keep(s)) scale += (s.features.cast<double>() - mean).cwiseAbs2();
   scale = (scale / static_cast<double>(n)).cwiseSqrt().cwiseMax(1e-6);
   // Normal equations on standardised features (ZᵀZ has n on its diagonal): (ZᵀZ + λ·n·I) w = Zᵀy.
   Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(m, m);
   Eigen::VectorXd right = Eigen::VectorXd::Zero(m);
   for (const auto& s : samples) {
+    if (!keep(s)) continue;
     const Eigen::VectorXd z = (s.features.cast<double>() - mean).cwiseQuotient(scale);
     normal.selfadjointView<Eigen::Lower>().rankUpdate(z);
     right += z * (s.opening - targetMean);
   }
   normal = normal.selfadjointView<Eigen::Lower>();
-  normal.diagonal().array() += config.ridge * static_cast<double>(n);
+  normal.diagonal().array() += ridge * static_cast<double>(n);
   const Eigen::VectorXd w = normal.ldlt().solve(right);
   EyelidModel model;
   model.weights = w.cwiseQuotient(scale).cast<float>();
   model.bias = static_cast<float>(targetMean - w.cwiseQuotient(scale).dot(mean));
+  return model;
+}
+
+}  // namespace
+
+EyelidModel trainEyelidModel(const std::vector<EyelidSample>& samples, const EyelidTrainingConfig& config) {
+  if (samples.size() < 2) throw std::runtime_error("eyelid training: fewer than two eye crops");
+  EyelidModel model = ridgeRegression(samples, config.ridge, [](const EyelidSample&) { return true; });
   model.trainingFingerprint = config.fingerprint();
+
+  // The reading's line: each half of the faces read by the regression of the other half, and
+  // the least-squares line of those readings against the labelled openings.
+  std::vector<double> reading(samples.size());
+  for (const std::uint32_t fold : {0u, 1u}) {
+    const EyelidModel other = ridgeRegression(samples, config.ridge, [&](const EyelidSample& s) { return s.face % 2 != fold; });
+    for (std::size_t i = 0; i < samples.size(); ++i)
+      if (samples[i].face % 2 == fold) reading[i] = other.predict(samples[i].features);
+  }
+  double meanReading = 0, meanOpening = 0;
+  for (std::size_t i = 0; i < samples.size(); ++i) meanReading += reading[i], meanOpening += samples[i].opening;
+  meanReading /= static_cast<double>(samples.size());
+  meanOpening /= static_cast<double>(samples.size());
+  double covariance = 0, variance = 0;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    covariance += (reading[i] - meanReading) * (samples[i].opening - meanOpening);
+    variance += (samples[i].opening - meanOpening) * (samples[i].opening - meanOpening);
+  }
+  if (variance > 0 && covariance > 0) {
+    model.readingSlope = static_cast<float>(covariance / variance);
+    model.readingOffset = static_cast<float>(meanReading - covariance / variance * meanOpening);
+  }
   return model;
 }
 

@@ -10,7 +10,10 @@
 // opening, in the unit of EyeObservation::opening (the mean distance of the two lid-point
 // pairs over the corner distance, as the iBUG labels place them). It is trained on both eyes
 // of every training photo with the corners jittered as the tracker's own are
-// (`dde train --config models/eyelids.yaml`).
+// (`dde train --config models/eyelids.yaml`). A ridge regression reads rare openings towards
+// the common one (shut eyes read 0.15); its reading's line against the labelled opening,
+// measured on faces it was not trained on (two folds of the train split), turns a reading back
+// into an opening, so that a shut eye reads shut (models/expressions.md, stage 8).
 #pragma once
 
 #include <Eigen/Core>
@@ -41,12 +44,14 @@ double blinkWeight(double measured, double openAtZero, double openAtOne);
 struct EyelidModel {
   Eigen::VectorXf weights;  // one per feature
   float bias = 0;
+  // The reading's line against the labelled opening: reading = readingOffset + readingSlope × opening.
+  float readingOffset = 0, readingSlope = 1;
   std::uint64_t trainingFingerprint = 0;
 
-  // The opening of one crop's features (eyelidFeatures), clamped at 0.
+  // The regression's reading of one crop's features (eyelidFeatures), clamped at 0.
   double predict(const Eigen::VectorXf& features) const;
-  // The eye's opening (the mean over three crops, shifted across the eye), or none where
-  // eyelidFeatures gives none.
+  // The eye's opening: the mean reading over three crops (shifted across the eye) through the
+  // reading's line, clamped at 0; none where eyelidFeatures gives none.
   std::optional<double> opening(const cv::Mat& gray, const Eigen::Matrix<double, 2, 6>& eye, bool leftEye) const;
 
   void save(const std::filesystem::path& file) const;
@@ -64,13 +69,16 @@ struct EyelidTrainingConfig {
 
 struct EyelidSample {
   Eigen::VectorXf features;
-  float opening = 0;  // of the labelled landmarks
+  float opening = 0;       // of the labelled landmarks
+  std::uint32_t face = 0;  // which labelled face (the reading's line is measured across faces)
 };
-// Both eyes of one labelled face (landmarks 2 x 68), `jitters` crops each (the first unjittered).
-void addEyelidSamples(const cv::Mat& gray, const Eigen::Matrix2Xd& landmarks, int jitters, double jitterSigma,
-                      std::mt19937& random, std::vector<EyelidSample>& samples);
+// Both eyes of labelled face number FACE (landmarks 2 x 68), `jitters` crops each (the first
+// unjittered).
+void addEyelidSamples(const cv::Mat& gray, const Eigen::Matrix2Xd& landmarks, std::uint32_t face, int jitters,
+                      double jitterSigma, std::mt19937& random, std::vector<EyelidSample>& samples);
 
-// Ridge regression of the opening on the standardised features.
+// Ridge regression of the opening on the standardised features, and the reading's line: the
+// readings of each half of the faces by a regression trained on the other half.
 EyelidModel trainEyelidModel(const std::vector<EyelidSample>& samples, const EyelidTrainingConfig& config);
 
 }  // namespace dde::eyes

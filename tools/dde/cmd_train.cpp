@@ -257,7 +257,8 @@ std::vector<eyes::EyelidSample> eyelidSamples(const std::vector<dataset::Labelle
   for (std::size_t i = 0; i < faces.size(); ++i) {
     cv::Mat gray = cv::imread(faces[i].image.string(), cv::IMREAD_GRAYSCALE);
     if (gray.empty()) throw std::runtime_error("cannot read image " + faces[i].image.string());
-    eyes::addEyelidSamples(gray, faces[i].points.transpose(), jitters, jitterSigma, random, samples);
+    eyes::addEyelidSamples(gray, faces[i].points.transpose(), static_cast<std::uint32_t>(i), jitters, jitterSigma,
+                           random, samples);
     progress.done(i + 1);
   }
   return samples;
@@ -289,11 +290,14 @@ int trainEyelids(const cli::ArgParser& parser) {
     }
     const double n = static_cast<double>(held.size());
     const double corr = compare::correlation(predicted, labelled);
-    std::printf("validation (%s corners): %zu eyes, opening mean |error| %.3f, correlation %.3f; "
-                "%d eyes nearly closed (< 0.1): predicted %.3f on average\n",
-                jitters == 1 ? "labelled" : "jittered", held.size(), error / n, corr, closedCount,
-                closedCount ? closed / closedCount : 0.0);
+    const double closedReading = closedCount ? closed / closedCount : 0.0;
+    std::printf("validation (%s corners): %zu eyes, reading mean |error| %.3f, correlation %.3f; "
+                "%d eyes nearly closed (< 0.1): read %.3f on average, %.3f through the reading's line\n",
+                jitters == 1 ? "labelled" : "jittered", held.size(), error / n, corr, closedCount, closedReading,
+                std::max(0.0, (closedReading - model.readingOffset) / model.readingSlope));
   }
+  std::printf("the reading's line (two folds of the train split): reading = %.3f + %.3f x opening\n",
+              model.readingOffset, model.readingSlope);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("trained %s: %zu eye crops from %zu faces, %.0f s\n", out.string().c_str(), samples.size(),
               train.size(), seconds);
