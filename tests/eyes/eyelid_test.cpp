@@ -91,10 +91,12 @@ TEST(EyelidModel, TheShippedModelReadsTheValidationEyes) {
                       std::sqrt((p - p.mean()).square().mean() * (l - l.mean()).square().mean());
   std::printf("validation eyes: %zu, correlation %.3f, shut (< 0.1) %d read %.3f, open (> 0.25) %d read %.3f\n",
               predicted.size(), corr, shut, shutSum / shut, open, openSum / open);
-  // Measured: correlation 0.84; 15 shut eyes read 0.15 on average, open ones 0.31.
+  // Measured: correlation 0.84; 15 shut eyes read 0.08 on average through the reading's line
+  // (0.15 without it), open ones 0.35.
   EXPECT_GT(corr, 0.75);
   ASSERT_GT(shut, 5);
-  EXPECT_LT(shutSum / shut, openSum / open - 0.1);
+  EXPECT_LT(shutSum / shut, openSum / open - 0.15);
+  EXPECT_LT(shutSum / shut, 0.12);
 }
 
 }  // namespace

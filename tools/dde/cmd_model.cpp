@@ -80,8 +80,9 @@ int runOffsets(const std::vector<std::string>& args) {
   dde::cli::ArgParser parser("dde model offsets",
                              "Learn where the labellers place each internal landmark beside the face model's vertex: "
                              "the model's offsets plus the median, over the fits of a fit cache, of the labelled "
-                             "point minus the fit without expression, in model space. Write them for "
-                             "`dde model build --landmark-offsets`; refit and repeat until they settle.");
+                             "point minus the fit without expression, in model space, for `dde model build "
+                             "--landmark-offsets`. models/landmark_offsets.txt is one round, from fits made "
+                             "without offsets; fits made with them would move them further.");
   parser.option("fits", "CACHE", "fit cache of the train split (from `dde fit` with --model)", "build/train.ddefit");
   parser.option("model", "FILE", "the face model the fits were made with", dde::face::defaultModelPath().string());
   parser.option("out", "FILE", "offsets file to write", "models/landmark_offsets.txt");
@@ -96,10 +97,11 @@ int runOffsets(const std::vector<std::string>& args) {
       "FaceModel::landmarkOffsets): k x y z. Written by\n"
       "  dde model offsets --fits " + parser.get("fits") + "\n"
       "from " + std::to_string(cache.faces.size()) + " fits (models/dde.yaml says how they were made).");
+  constexpr double kInternal = dde::face::kLandmarkCount - dde::face::kContourLandmarkCount;
   std::printf("wrote %s: mean offset %.3f cm, largest %.3f cm; changed by %.4f cm on average (largest %.4f) "
               "from the model's\n",
-              parser.get("out").c_str(), offsets.colwise().norm().sum() / 51.0, offsets.colwise().norm().maxCoeff(),
-              change.colwise().norm().sum() / 51.0, change.colwise().norm().maxCoeff());
+              parser.get("out").c_str(), offsets.colwise().norm().sum() / kInternal, offsets.colwise().norm().maxCoeff(),
+              change.colwise().norm().sum() / kInternal, change.colwise().norm().maxCoeff());
   return 0;
 }
 
