@@ -76,6 +76,10 @@ double EyelidModel::predict(const Eigen::VectorXf& features) const {
   return std::max(0.0, static_cast<double>(weights.dot(features) + bias));
 }
 
+double EyelidModel::openingOf(double reading) const {
+  return std::max(0.0, (reading - readingOffset) / readingSlope);
+}
+
 std::optional<double> EyelidModel::opening(const cv::Mat& gray, const Eigen::Matrix<double, 2, 6>& eye,
                                            bool leftEye) const {
   // The mean over the crop at the corners and two with both corners moved up and down by
@@ -92,7 +96,7 @@ std::optional<double> EyelidModel::opening(const cv::Mat& gray, const Eigen::Mat
     if (f.size() != weights.size()) return std::nullopt;
     sum += weights.dot(f) + bias;
   }
-  return std::max(0.0, (sum / 3 - readingOffset) / readingSlope);
+  return openingOf(sum / 3);
 }
 
 void EyelidModel::save(const std::filesystem::path& file) const {
@@ -156,6 +160,7 @@ namespace {
 // Ridge regression on the samples KEEP accepts.
 template <class Keep>
 EyelidModel ridgeRegression(const std::vector<EyelidSample>& samples, double ridge, Keep keep) {
+  if (samples.empty()) throw std::runtime_error("eyelid training: fewer than two eye crops");
   Eigen::Index n = 0;
   const Eigen::Index m = samples.front().features.size();
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(m);
@@ -190,7 +195,6 @@ EyelidModel ridgeRegression(const std::vector<EyelidSample>& samples, double rid
 }  // namespace
 
 EyelidModel trainEyelidModel(const std::vector<EyelidSample>& samples, const EyelidTrainingConfig& config) {
-  if (samples.size() < 2) throw std::runtime_error("eyelid training: fewer than two eye crops");
   EyelidModel model = ridgeRegression(samples, config.ridge, [](const EyelidSample&) { return true; });
   model.trainingFingerprint = config.fingerprint();
 

@@ -50,6 +50,8 @@ struct EyelidModel {
 
   // The regression's reading of one crop's features (eyelidFeatures), clamped at 0.
   double predict(const Eigen::VectorXf& features) const;
+  // The opening a reading stands for: the reading through the reading's line, clamped at 0.
+  double openingOf(double reading) const;
   // The eye's opening: the mean reading over three crops (shifted across the eye) through the
   // reading's line, clamped at 0; none where eyelidFeatures gives none.
   std::optional<double> opening(const cv::Mat& gray, const Eigen::Matrix<double, 2, 6>& eye, bool leftEye) const;

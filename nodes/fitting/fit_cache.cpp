@@ -112,10 +112,9 @@ Eigen::Matrix3Xd medianLandmarkOffsets(const face::FaceModel& model, const FitCa
     const face::LandmarkEvaluator user(model, face.identity);
     const face::RigidPose pose{face.rotation, face.translation};
     const auto projected = user.evaluate(noExpression, pose, {face.focal, face.principalPoint}, &face.bindings);
-    const Eigen::Matrix3Xd points = user.modelPoints(noExpression, face.bindings);
     for (int k = kFirst; k < face::kLandmarkCount; ++k) {
       const Eigen::Vector2d image = face.points.row(k).transpose() - projected.image.col(k);
-      const double depth = (face.rotation * points.col(k) + face.translation).z();
+      const double depth = projected.camera(2, k);
       const Eigen::Vector3d offset = face.rotation.conjugate() * Eigen::Vector3d(image.x(), image.y(), 0) * (depth / face.focal);
       for (int axis = 0; axis < 3; ++axis) increments[k][axis].push_back(offset[axis]);
     }

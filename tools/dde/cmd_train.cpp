@@ -294,7 +294,7 @@ int trainEyelids(const cli::ArgParser& parser) {
     std::printf("validation (%s corners): %zu eyes, reading mean |error| %.3f, correlation %.3f; "
                 "%d eyes nearly closed (< 0.1): read %.3f on average, %.3f through the reading's line\n",
                 jitters == 1 ? "labelled" : "jittered", held.size(), error / n, corr, closedCount, closedReading,
-                std::max(0.0, (closedReading - model.readingOffset) / model.readingSlope));
+                model.openingOf(closedReading));
   }
   std::printf("the reading's line (two folds of the train split): reading = %.3f + %.3f x opening\n",
               model.readingOffset, model.readingSlope);
