@@ -2,29 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <stdexcept>
 #include <string>
 
 #include <opencv2/imgproc.hpp>
 
 #include "nodes/face_model/landmarks.h"
+#include "nodes/fitting/face_warp.h"
 
 namespace dde::fitting {
 
 namespace {
 
 constexpr double kMaxSmileJaw = 0.15;  // fitted jawOpen up to which a photo is given a smile
-
-// The mesh's vertices in the image (2 x V) and their camera depths.
-void project(const Eigen::Matrix3Xd& model, const FittedFace& face, Eigen::Matrix2Xd& image, Eigen::VectorXd& depth) {
-  const Eigen::Matrix3d r = face.rotation.toRotationMatrix();
-  const Eigen::Matrix3Xd camera = (r * model).colwise() + face.translation;
-  depth = camera.row(2).transpose();
-  image.resize(2, camera.cols());
-  for (Eigen::Index v = 0; v < camera.cols(); ++v)
-    image.col(v) = face.focal * camera.col(v).head<2>() / camera(2, v) + face.principalPoint;
-}
 
 }  // namespace
 
@@ -38,47 +28,12 @@ SynthesizedFace transferExpression(const face::FaceModel& model, const FittedFac
 
   Eigen::Matrix2Xd before, after;
   Eigen::VectorXd depthBefore, depth;
-  project(model.mesh(u, face.expression), face, before, depthBefore);
-  project(model.mesh(u, target), face, after, depth);
-
-  // Backward map: each pixel the new mesh covers reads the same surface point in the photo.
-  cv::Mat mapX(gray.size(), CV_32F), mapY(gray.size(), CV_32F);
-  for (int y = 0; y < gray.rows; ++y) {
-    float* mx = mapX.ptr<float>(y);
-    float* my = mapY.ptr<float>(y);
-    for (int x = 0; x < gray.cols; ++x) mx[x] = static_cast<float>(x), my[x] = static_cast<float>(y);
-  }
-  cv::Mat nearest(gray.size(), CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
-  const Eigen::Matrix3Xi& triangles = model.triangles();
-  for (Eigen::Index t = 0; t < triangles.cols(); ++t) {
-    const int i = triangles(0, t), j = triangles(1, t), k = triangles(2, t);
-    if (depth[i] < 1 || depth[j] < 1 || depth[k] < 1) continue;
-    const Eigen::Vector2d a = after.col(i), b = after.col(j), c = after.col(k);
-    const double area = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
-    if (std::abs(area) < 1e-9) continue;
-    const int x0 = std::max(0, static_cast<int>(std::ceil(std::min({a.x(), b.x(), c.x()}))));
-    const int x1 = std::min(gray.cols - 1, static_cast<int>(std::floor(std::max({a.x(), b.x(), c.x()}))));
-    const int y0 = std::max(0, static_cast<int>(std::ceil(std::min({a.y(), b.y(), c.y()}))));
-    const int y1 = std::min(gray.rows - 1, static_cast<int>(std::floor(std::max({a.y(), b.y(), c.y()}))));
-    for (int y = y0; y <= y1; ++y) {
-      for (int x = x0; x <= x1; ++x) {
-        const Eigen::Vector2d p(x, y);
-        const double wa = ((b - p).x() * (c - p).y() - (b - p).y() * (c - p).x()) / area;
-        const double wb = ((c - p).x() * (a - p).y() - (c - p).y() * (a - p).x()) / area;
-        const double wc = 1 - wa - wb;
-        if (wa < -1e-9 || wb < -1e-9 || wc < -1e-9) continue;
-        const auto z = static_cast<float>(wa * depth[i] + wb * depth[j] + wc * depth[k]);
-        float& best = nearest.at<float>(y, x);
-        if (z >= best) continue;
-        best = z;
-        const Eigen::Vector2d source = wa * before.col(i) + wb * before.col(j) + wc * before.col(k);
-        mapX.at<float>(y, x) = static_cast<float>(source.x());
-        mapY.at<float>(y, x) = static_cast<float>(source.y());
-      }
-    }
-  }
+  projectMesh(model.mesh(u, face.expression), face, face.rotation, face.translation, before, depthBefore);
+  projectMesh(model.mesh(u, target), face, face.rotation, face.translation, after, depth);
+  // The rest of the photo stays: only the skin over what the photo shows moves.
+  const FaceWarp warp = warpThroughMesh(before, after, depth, model.triangles(), gray.size());
   SynthesizedFace result;
-  cv::remap(gray, result.image, mapX, mapY, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  cv::remap(gray, result.image, warp.mapX, warp.mapY, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
 
   result.face = face;
   result.face.name = face.name + "#expression" + std::to_string(index);

@@ -13,9 +13,10 @@ Eigen::VectorXf Stage::coefficients(const float* intensities) const {
   const int binCount = bins();
   Eigen::VectorXf sum = Eigen::VectorXf::Zero(width);
   float* total = sum.data();
+  const int learners = learnerCount();
   if (codes_.empty()) {
-    for (std::size_t f = 0; f < ferns.size(); ++f) {
-      const float* row = outputs.data() + (static_cast<Eigen::Index>(f) * binCount + ferns[f].bin(intensities)) * width;
+    for (int f = 0; f < learners; ++f) {
+      const float* row = outputs.data() + (static_cast<Eigen::Index>(f) * binCount + bin(f, intensities)) * width;
       for (Eigen::Index c = 0; c < width; ++c) total[c] += row[c];
     }
     return sum;
@@ -24,12 +25,13 @@ Eigen::VectorXf Stage::coefficients(const float* intensities) const {
   // waiting for rows (one random row of each fern's table), not into adding them.
   constexpr std::size_t kAhead = 8;
   thread_local std::vector<const std::int16_t*> rows;
-  rows.resize(ferns.size());
-  for (std::size_t f = 0; f < ferns.size(); ++f)
-    rows[f] = codes_.data() + (static_cast<Eigen::Index>(f) * binCount + ferns[f].bin(intensities)) * width;
-  for (std::size_t f = 0; f < std::min(kAhead, ferns.size()); ++f) __builtin_prefetch(rows[f]);
-  for (std::size_t f = 0; f < ferns.size(); ++f) {
-    if (f + kAhead < ferns.size()) {
+  const auto count = static_cast<std::size_t>(learners);
+  rows.resize(count);
+  for (std::size_t f = 0; f < count; ++f)
+    rows[f] = codes_.data() + (static_cast<Eigen::Index>(f) * binCount + bin(static_cast<int>(f), intensities)) * width;
+  for (std::size_t f = 0; f < std::min(kAhead, count); ++f) __builtin_prefetch(rows[f]);
+  for (std::size_t f = 0; f < count; ++f) {
+    if (f + kAhead < count) {
       __builtin_prefetch(rows[f + kAhead]);
       __builtin_prefetch(rows[f + kAhead] + width - 1);  // a row may straddle two cache lines
     }
@@ -54,8 +56,8 @@ void Stage::pack(OutputCoding coding) {
   if (coding == OutputCoding::Float32 || outputs.size() == 0) return;
   const int binCount = bins();
   codes_.resize(static_cast<std::size_t>(outputs.size()));
-  codeScales_.resize(ferns.size());
-  for (std::size_t f = 0; f < ferns.size(); ++f) {
+  codeScales_.resize(static_cast<std::size_t>(learnerCount()));
+  for (std::size_t f = 0; f < codeScales_.size(); ++f) {
     const auto rows = outputs.middleRows(static_cast<Eigen::Index>(f) * binCount, binCount);
     const float scale = codeScales_[f] = fernScale(rows, coding);
     std::int16_t* code = codes_.data() + static_cast<Eigen::Index>(f) * binCount * outputs.cols();
@@ -102,6 +104,8 @@ void quantiseFernOutputs(Eigen::Ref<OutputRows> rows, OutputCoding coding) {
 }
 
 namespace {
+
+constexpr std::uint8_t kTreeStage = 0x80;  // flag in a stage's depth byte: its learners are trees
 
 template <class Code>
 void writeCoded(BinaryWriter& out, const OutputRows& outputs, int ferns, int bins, OutputCoding coding) {
@@ -153,15 +157,20 @@ void BoostedRegressor::save(BinaryWriter& out) const {
   for (const auto& stage : stages) {
     stage.features.save(out);
     writeMatrix(out, stage.basis);
-    out.put<std::uint8_t>(static_cast<std::uint8_t>(stage.depth));
-    out.put<std::uint32_t>(static_cast<std::uint32_t>(stage.ferns.size()));
+    // The depth byte carries kTreeStage when the learners are trees (files of ferns only,
+    // written before trees existed, read as they always did).
+    out.put<std::uint8_t>(static_cast<std::uint8_t>(stage.depth | (stage.trees.empty() ? 0 : kTreeStage)));
+    out.put<std::uint32_t>(static_cast<std::uint32_t>(stage.learnerCount()));
+    auto putTest = [&](const PixelTest& test) {
+      out.put(test.first);
+      out.put(test.second);
+      out.put(test.threshold);
+    };
     for (const auto& fern : stage.ferns)
-      for (const auto& test : fern.tests) {
-        out.put(test.first);
-        out.put(test.second);
-        out.put(test.threshold);
-      }
-    const int ferns = static_cast<int>(stage.ferns.size());
+      for (const auto& test : fern.tests) putTest(test);
+    for (const auto& tree : stage.trees)
+      for (const auto& test : tree.nodes) putTest(test);
+    const int ferns = stage.learnerCount();
     switch (coding) {
       case OutputCoding::Float32:
         for (Eigen::Index r = 0; r < stage.outputs.rows(); ++r)
@@ -190,19 +199,30 @@ BoostedRegressor BoostedRegressor::load(BinaryReader& in) {
   for (auto& stage : regressor.stages) {
     stage.features = TriangleIndexedFeatures::load(in, regressor.anchorCount);
     stage.basis = readMatrix(in, "stage basis", regressor.targetDimension);
-    stage.depth = in.get<std::uint8_t>("fern depth");
+    const auto depthByte = in.get<std::uint8_t>("fern depth");
+    const bool trees = depthByte & kTreeStage;
+    stage.depth = depthByte & ~kTreeStage;
     if (stage.depth < 1 || stage.depth > 12) in.fail("implausible fern depth");
     const auto fernCount = in.get<std::uint32_t>("fern count");
     if (fernCount > 100000) in.fail("implausible fern count");
-    stage.ferns.resize(fernCount);
-    for (auto& fern : stage.ferns) {
-      fern.tests.resize(stage.depth);
-      for (auto& test : fern.tests) {
-        test.first = in.get<std::uint16_t>("pixel test");
-        test.second = in.get<std::uint16_t>("pixel test");
-        test.threshold = in.get<float>("pixel test threshold");
-        if (test.first >= stage.features.size() || test.second >= stage.features.size())
-          in.fail("pixel test refers to a missing feature point");
+    auto getTest = [&](PixelTest& test) {
+      test.first = in.get<std::uint16_t>("pixel test");
+      test.second = in.get<std::uint16_t>("pixel test");
+      test.threshold = in.get<float>("pixel test threshold");
+      if (test.first >= stage.features.size() || test.second >= stage.features.size())
+        in.fail("pixel test refers to a missing feature point");
+    };
+    if (trees) {
+      stage.trees.resize(fernCount);
+      for (auto& tree : stage.trees) {
+        tree.nodes.resize(static_cast<std::size_t>(stage.bins() - 1));
+        for (auto& test : tree.nodes) getTest(test);
+      }
+    } else {
+      stage.ferns.resize(fernCount);
+      for (auto& fern : stage.ferns) {
+        fern.tests.resize(stage.depth);
+        for (auto& test : fern.tests) getTest(test);
       }
     }
     const std::size_t codeSize = regressor.coding == OutputCoding::Float32 ? 4 : regressor.coding == OutputCoding::Int16 ? 2 : 1;

@@ -1,8 +1,9 @@
 // The two-level boosted regressor of Cao et al. 2012 (ESR): a sequence of stages; each
 // stage reads the intensities at its own triangle-indexed feature points (located from the
-// stage's starting estimate) and sums the bin outputs of its ferns, which are depth-F
-// binary tests on pixel differences. Bin outputs live in a per-stage basis of the targets
-// (identity when no basis is used) and are stored quantised in the model file.
+// stage's starting estimate) and sums the bin outputs of its weak learners: ferns (ESR: the
+// same F binary tests on pixel differences for every sample) or regression trees (ERT,
+// Kazemi & Sullivan 2014: a test per node, 2^F leaves). Bin outputs live in a per-stage basis
+// of the targets (identity when no basis is used) and are stored quantised in the model file.
 // Generic: the targets are any vector; a ShapePlacement maps them to anchor points.
 #pragma once
 
@@ -35,13 +36,31 @@ class Fern {
   }
 };
 
+// A depth-F binary tree of pixel tests (ERT): nodes in breadth-first order (node n's
+// children are 2n + 1 and 2n + 2), 2^F − 1 of them; the leaf reached is the bin.
+class RegressionTree {
+ public:
+  std::vector<PixelTest> nodes;
+  int bin(const float* intensities, int depth) const {
+    int node = 0;
+    for (int d = 0; d < depth; ++d) {
+      const PixelTest& test = nodes[node];
+      node = 2 * node + 1 + static_cast<int>(intensities[test.first] - intensities[test.second] > test.threshold);
+    }
+    return node - ((1 << depth) - 1);
+  }
+};
+
 // How bin outputs are stored in the file: float32, or int16/int8 codes with a scale per fern.
 enum class OutputCoding : std::uint8_t { Float32 = 32, Int16 = 16, Int8 = 8 };
 
 class Stage {
  public:
   TriangleIndexedFeatures features;
+  // The stage's weak learners: ferns or trees, never both. Everything said of ferns below
+  // (rows, scales) holds for trees alike.
   std::vector<Fern> ferns;
+  std::vector<RegressionTree> trees;
   Eigen::MatrixXf basis;    // target dimension × basis dimension (orthonormal columns)
   // (ferns × bins) × basis dimension, row = fern * bins + bin; row-major so that a bin's
   // output is contiguous (the runtime reads one row per fern).
@@ -49,6 +68,11 @@ class Stage {
   int depth = 0;
 
   int bins() const { return 1 << depth; }
+  int learnerCount() const { return static_cast<int>(trees.empty() ? ferns.size() : trees.size()); }
+  // The bin of weak learner `l` for these intensities.
+  int bin(int l, const float* intensities) const {
+    return trees.empty() ? ferns[l].bin(intensities) : trees[l].bin(intensities, depth);
+  }
   // Sum of the ferns' outputs (basis coefficients) for these intensities.
   Eigen::VectorXf coefficients(const float* intensities) const;
   // Makes coefficients() read int16 codes and one scale per fern instead of `outputs` (which

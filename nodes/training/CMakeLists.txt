@@ -2,7 +2,7 @@
 # regressors' trainers with their config reader and checkpoints, the landmark error metrics
 # and the optional dlib ERT peer. No node links it.
 find_package(dlib QUIET)
-set(training_sources regressor_trainer.cpp landmark_trainer_2d.cpp dde_trainer.cpp landmark_metrics.cpp)
+set(training_sources regressor_trainer.cpp landmark_trainer_2d.cpp dde_trainer.cpp landmark_metrics.cpp image_augmentation.cpp training_synthesis.cpp)
 set(training_links dde_regression dde_fitting dde_face_model dde_framework TBB::tbb yaml-cpp Eigen3::Eigen ${OpenCV_LIBS})
 if(dlib_FOUND)
   message(STATUS "training: dlib ${dlib_VERSION} found, dde eval compares with dlib's ERT")

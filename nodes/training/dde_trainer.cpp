@@ -46,6 +46,7 @@ std::uint64_t DdeTrainingConfig::fingerprint() const {
        << translationSigma << ' ' << depthSigma << ' ' << focalSigma << ' ' << maxFaces << ' ' << regressor.stages << ' '
        << displacementWeight << ' ' << synthesizedExpressions << ' ' << synthesisSeed << ' ' << synthesizeSmiles << ' ' << synthesizeBrows;
   if (expressionWeight != 1.0) text << " e" << expressionWeight;  // older models' fingerprints stay
+  text << synthesisCountsText(copies);
   return fnv1a64(text.str());
 }
 
@@ -79,13 +80,16 @@ DdeTrainingConfig loadDdeTrainingConfig(const std::filesystem::path& file) {
   reader.onlyKeys(refinement, "refinement", {"displacement_stages"});
   reader.read(refinement, "refinement", "displacement_stages", config.displacementStages, 0, 100);
   const auto synthesis = root["synthesis"];
-  reader.onlyKeys(synthesis, "synthesis", {"expressions", "smiles", "brows", "seed"});
+  reader.onlyKeys(synthesis, "synthesis", {"expressions", "smiles", "brows", "profiles", "max_yaw", "max_pitch",
+                                           "photometric", "occlusions", "seed"});
+  readSynthesisCounts(reader, synthesis, config.copies);
   reader.read(synthesis, "synthesis", "expressions", config.synthesizedExpressions, 0, 20);
   reader.read(synthesis, "synthesis", "smiles", config.synthesizeSmiles, 0, 1);
   reader.read(synthesis, "synthesis", "brows", config.synthesizeBrows, 0, 1);
   if (config.synthesizedExpressions > 0 && !config.synthesizeSmiles && !config.synthesizeBrows)
     reader.fail("synthesis", "smiles or brows must be true when expressions is above 0");
   reader.read(synthesis, "synthesis", "seed", config.synthesisSeed, 0, 4e9);
+  config.copies.seed = config.synthesisSeed;
   const auto runtime = root["runtime"];
   reader.onlyKeys(runtime, "runtime", {"guesses"});
   reader.read(runtime, "runtime", "guesses", config.runtimeGuesses, 1, 1000);

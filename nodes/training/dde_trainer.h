@@ -33,6 +33,7 @@
 #include "nodes/fitting/fit_cache.h"
 #include "nodes/regression/dde_regressor.h"
 #include "nodes/training/regressor_trainer.h"
+#include "nodes/training/training_synthesis.h"
 
 namespace dde::regression {
 
@@ -54,6 +55,9 @@ struct DdeTrainingConfig {
   int synthesizedExpressions = 0;  // copies per fitted face
   bool synthesizeSmiles = true, synthesizeBrows = true;
   std::uint32_t synthesisSeed = 1;
+  // Turned, photometric and occluded copies of each fitted face (training_synthesis.h), made
+  // by `dde train` from the fitted photos (not from the expression copies); seed synthesisSeed.
+  SynthesisCounts copies;
 
   int pairsPerFace() const { return rotationPairs + translationPairs + expressionPairs + identityPairs + cameraPairs; }
   // Hash of every setting that changes the trained stages (see regressorSettingsText).

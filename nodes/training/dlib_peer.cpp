@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include <dlib/image_processing.h>
+#include <dlib/image_processing/shape_predictor_trainer.h>
 #include <dlib/image_processing/frontal_face_detector.h>
 #include <dlib/serialize.h>
 
@@ -20,6 +21,40 @@ dlib::array2d<unsigned char> toDlib(const cv::Mat& gray) {
   return image;
 }
 }  // namespace
+
+void trainDlibPredictor(const std::vector<DlibTrainingFace>& faces, const DlibTrainerConfig& config,
+                        const std::filesystem::path& out) {
+  dlib::array<dlib::array2d<unsigned char>> images(faces.size());
+  std::vector<std::vector<dlib::full_object_detection>> objects(faces.size());
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    const auto& face = faces[i];
+    images[i] = toDlib(face.gray);
+    std::vector<dlib::point> parts;
+    for (Eigen::Index k = 0; k < face.points.rows(); ++k)
+      parts.emplace_back(std::lround(face.points(k, 0)), std::lround(face.points(k, 1)));
+    const dlib::rectangle rect(std::lround(face.box.x), std::lround(face.box.y),
+                               std::lround(face.box.x + face.box.width - 1), std::lround(face.box.y + face.box.height - 1));
+    objects[i].emplace_back(rect, parts);
+  }
+  dlib::shape_predictor_trainer trainer;
+  trainer.set_cascade_depth(config.cascadeDepth);
+  trainer.set_tree_depth(config.treeDepth);
+  trainer.set_num_trees_per_cascade_level(config.treesPerLevel);
+  trainer.set_nu(config.nu);
+  trainer.set_oversampling_amount(config.oversampling);
+  trainer.set_feature_pool_size(config.featurePoolSize);
+  trainer.set_lambda(config.lambda);
+  trainer.set_num_test_splits(config.testSplits);
+  trainer.set_feature_pool_region_padding(config.featurePoolPadding);
+  trainer.set_num_threads(config.threads);
+  if (config.verbose) trainer.be_verbose();
+  const dlib::shape_predictor predictor = trainer.train(images, objects);
+  try {
+    dlib::serialize(out.string()) << predictor;
+  } catch (const std::exception& e) {
+    throw std::runtime_error("cannot write the dlib model " + out.string() + ": " + e.what());
+  }
+}
 
 struct DlibLandmarkPeer::Impl {
   dlib::shape_predictor predictor;

@@ -5,6 +5,10 @@
 
 namespace dde::regression {
 
+void trainDlibPredictor(const std::vector<DlibTrainingFace>&, const DlibTrainerConfig&, const std::filesystem::path&) {
+  throw std::runtime_error("dlib is not available in this build (install libdlib-dev and reconfigure)");
+}
+
 struct DlibLandmarkPeer::Impl {};
 
 bool DlibLandmarkPeer::available() { return false; }

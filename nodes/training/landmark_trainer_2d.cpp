@@ -19,7 +19,7 @@ std::uint64_t LandmarkTrainingConfig::fingerprint() const {
   std::ostringstream text;
   // Not the runtime settings: they do not change the stages.
   text << regressorSettingsText(regressor) << ' ' << initialGuesses << ' ' << boxJitter << ' ' << mirror << ' '
-       << maxImages;
+       << maxImages << synthesisCountsText(synthesis);
   return fnv1a64(text.str());
 }
 
@@ -27,7 +27,7 @@ LandmarkTrainingConfig loadLandmarkTrainingConfig(const std::filesystem::path& f
   TrainingConfigReader reader(file);
   const YAML::Node root = reader.root();
   if (!root.IsMap()) reader.fail("(top level)", "expected the sections regressor, training, runtime");
-  reader.onlyKeys(root, "(top level)", {"model", "regressor", "training", "runtime"});
+  reader.onlyKeys(root, "(top level)", {"model", "regressor", "training", "synthesis", "runtime"});
   if (reader.modelKind() != "landmarks2d") reader.fail("model", "expected landmarks2d (this file trains the 2D regressor)");
   LandmarkTrainingConfig config;
   reader.readRegressor(root["regressor"], config.regressor);
@@ -38,6 +38,10 @@ LandmarkTrainingConfig loadLandmarkTrainingConfig(const std::filesystem::path& f
   reader.read(training, "training", "mirror", config.mirror, 0, 1);
   reader.read(training, "training", "max_images", config.maxImages, 0, 1e9);
   reader.read(training, "training", "calibrate_detector", config.calibrateDetector, 0, 1);
+  const auto synthesis = root["synthesis"];
+  reader.onlyKeys(synthesis, "synthesis", {"profiles", "max_yaw", "max_pitch", "photometric", "occlusions", "seed"});
+  readSynthesisCounts(reader, synthesis, config.synthesis);
+  reader.read(synthesis, "synthesis", "seed", config.synthesis.seed, 0, 4e9);
   const auto runtime = root["runtime"];
   reader.onlyKeys(runtime, "runtime", {"stored_guesses", "guesses"});
   reader.read(runtime, "runtime", "stored_guesses", config.storedGuesses, 1, 10000);

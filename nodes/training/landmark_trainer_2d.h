@@ -13,6 +13,7 @@
 
 #include "nodes/regression/landmark_model_2d.h"
 #include "nodes/training/regressor_trainer.h"
+#include "nodes/training/training_synthesis.h"
 
 namespace dde::regression {
 
@@ -23,6 +24,9 @@ struct LandmarkTrainingConfig {
   bool mirror = true;         // also train on every image flipped (done by the caller)
   int maxImages = 0;          // use only the first N training faces; 0 = all
   bool calibrateDetector = true;  // learn the detector → landmark box mapping (dde train)
+  // Turned, photometric and occluded copies of the training faces (training_synthesis.h),
+  // made by `dde train` from the train split's fits (dde fit), which it then needs.
+  SynthesisCounts synthesis;
   int storedGuesses = 20;     // training shapes kept in the model as test-time guesses
   int runtimeGuesses = 10;    // guesses used by default at test time (ESR: 5; 10 measured better)
 

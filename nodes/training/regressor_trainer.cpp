@@ -18,7 +18,6 @@ namespace dde::regression {
 
 namespace {
 
-using RowMatrixF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using Clock = std::chrono::steady_clock;
 
 // Reductions are summed over a fixed number of chunks in a fixed order: the result does not
@@ -47,7 +46,8 @@ RegressorTrainer::RegressorTrainer(RegressorConfig config, const std::vector<cv:
     : config_(config), images_(images) {
   if (config_.stages < 1 || config_.fernsPerStage < 1 || config_.fernDepth < 1 || config_.fernDepth > 12 ||
       config_.featurePoints < 2 || config_.featurePoints > 65535 || config_.featureSigma <= 0 ||
-      config_.shrinkageBeta < 0 || config_.basisDimension < 0 || config_.threads < 1)
+      config_.shrinkageBeta < 0 || config_.basisDimension < 0 || config_.threads < 1 || config_.treeSplits < 1 ||
+      config_.pairPrior < 0 || !(config_.learningRate > 0 && config_.learningRate <= 1))
     throw std::invalid_argument("regressor configuration out of range");
 }
 
@@ -127,16 +127,14 @@ Stage RegressorTrainer::trainStage(int stageIndex, std::vector<TrainingSample>& 
   const auto N = static_cast<Eigen::Index>(samples.size());
   const int P = config_.featurePoints;
   const int D = static_cast<int>(samples.front().truth.size());
-  const int F = config_.fernDepth;
-  const int bins = 1 << F;
 
   Stage stage;
-  stage.depth = F;
+  stage.depth = config_.fernDepth;
   stage.features = TriangleIndexedFeatures::sample(unitMean, triangles, P, config_.featureSigma, rng);
 
   // Intensities at the feature points and residuals in the local frame, per sample.
-  RowMatrixF X(N, P);
-  RowMatrixF Y(N, D);
+  RowMatrix X(N, P);
+  RowMatrix Y(N, D);
   tbb::parallel_for(Eigen::Index{0}, N, [&](Eigen::Index i) {
     const auto& s = samples[i];
     stage.features.read(images_[s.image], s.placement->anchors(s.estimate), X.row(i).data());
@@ -159,8 +157,57 @@ Stage RegressorTrainer::trainStage(int stageIndex, std::vector<TrainingSample>& 
     stage.basis = Eigen::MatrixXf::Identity(D, D);
   }
   const int R = static_cast<int>(stage.basis.cols());
-  RowMatrixF Yc(N, R);
+  RowMatrix Yc(N, R);
   forChunks(N, [&](int, Eigen::Index b, Eigen::Index e) { Yc.middleRows(b, e - b) = Y.middleRows(b, e - b) * stage.basis; });
+  stage.outputs = Eigen::MatrixXf::Zero(static_cast<Eigen::Index>(config_.fernsPerStage) * stage.bins(), R);
+
+  const auto stageStart = Clock::now();
+  const bool tty = isatty(2);
+  int lastReported = -1;
+  const Progress progress = [&](int learner, const RowMatrix& residual) {
+    if (!config_.progress) return;
+    const double stageSeconds = std::chrono::duration<double>(Clock::now() - stageStart).count();
+    const double done = learner + 1;
+    const double rate = stageSeconds / done;  // seconds per learner, this stage
+    const int percent = static_cast<int>(100.0 * done / config_.fernsPerStage);
+    if (tty || percent / 10 != lastReported / 10 || learner + 1 == config_.fernsPerStage) {
+      std::fprintf(stderr, "%s[train] stage %d/%d %s %d/%d  elapsed %s  ETA %s  residual %.5f%s", tty ? "\r" : "",
+                   stageIndex + 1, config_.stages, config_.learner == WeakLearner::Tree ? "tree" : "fern", learner + 1,
+                   config_.fernsPerStage, clockText(elapsedBefore + stageSeconds).c_str(),
+                   clockText(rate * (remainingWork - done)).c_str(),
+                   std::sqrt(residual.squaredNorm() / (static_cast<double>(N) * D)), tty ? "" : "\n");
+      lastReported = percent;
+    }
+  };
+  if (config_.learner == WeakLearner::Tree) fitTrees(stage, unitMean, X, Yc, rng, progress);
+  else fitFerns(stage, X, Yc, rng, progress);
+
+  stage.pack(config_.coding);
+  // New estimates through the runtime code path, so a resumed run sees the same estimates.
+  tbb::parallel_for(Eigen::Index{0}, N, [&](Eigen::Index i) {
+    auto& s = samples[i];
+    std::vector<float> scratch;
+    s.estimate = stage.apply(images_[s.image], *s.placement, s.estimate, scratch);
+  });
+  return stage;
+}
+
+// A bin's output from the sum and count of its samples' residuals (ν, β: RegressorConfig).
+void RegressorTrainer::setOutputs(Eigen::Ref<RowMatrix> outputs, const Eigen::MatrixXd& sums,
+                                  const std::vector<int>& counts) const {
+  for (Eigen::Index b = 0; b < outputs.rows(); ++b)
+    if (counts[b] > 0)
+      outputs.row(b) = (config_.learningRate * sums.row(b) / (counts[b] + config_.shrinkageBeta)).cast<float>();
+  quantiseFernOutputs(outputs, config_.coding);
+}
+
+void RegressorTrainer::fitFerns(Stage& stage, const RowMatrix& X, RowMatrix& Yc, std::mt19937_64& rng,
+                                const Progress& progress) const {
+  const Eigen::Index N = X.rows();
+  const int P = static_cast<int>(X.cols());
+  const int R = static_cast<int>(Yc.cols());
+  const int F = stage.depth;
+  const int bins = stage.bins();
 
   // Pixel means and covariance (the covariance trick: var(ρm − ρn) = Σmm + Σnn − 2Σmn).
   Eigen::RowVectorXf mean = Eigen::RowVectorXf::Zero(P);
@@ -173,7 +220,7 @@ Stage RegressorTrainer::trainStage(int stageIndex, std::vector<TrainingSample>& 
     for (const auto& p : partial) sum += p;
     mean = (sum / static_cast<double>(N)).cast<float>();
   }
-  RowMatrixF Xc = X.rowwise() - mean;
+  RowMatrix Xc = X.rowwise() - mean;
   Eigen::MatrixXf covariance = Eigen::MatrixXf::Zero(P, P);
   {
     std::vector<Eigen::MatrixXf> partial(kChunks);
@@ -191,11 +238,7 @@ Stage RegressorTrainer::trainStage(int stageIndex, std::vector<TrainingSample>& 
   std::vector<int> binOf(N);
   std::vector<float> difference(N);
   std::vector<Eigen::MatrixXf> partialC(kChunks);
-  stage.outputs = Eigen::MatrixXf::Zero(static_cast<Eigen::Index>(config_.fernsPerStage) * bins, R);
   stage.ferns.resize(config_.fernsPerStage);
-  const auto stageStart = Clock::now();
-  const bool tty = isatty(2);
-  int lastReported = -1;
 
   for (int f = 0; f < config_.fernsPerStage; ++f) {
     // F random directions in target space; the pixel differences that correlate best with
@@ -242,34 +285,113 @@ Stage RegressorTrainer::trainStage(int stageIndex, std::vector<TrainingSample>& 
       ++counts[binOf[i]];
     }
     auto outputs = stage.outputs.middleRows(static_cast<Eigen::Index>(f) * bins, bins);
-    for (int b = 0; b < bins; ++b)
-      if (counts[b] > 0) outputs.row(b) = (sums.row(b) / (counts[b] + config_.shrinkageBeta)).cast<float>();
-    quantiseFernOutputs(outputs, config_.coding);
+    setOutputs(outputs, sums, counts);
     for (Eigen::Index i = 0; i < N; ++i) Yc.row(i) -= outputs.row(binOf[i]);
+    progress(f, Yc);
+  }
+}
 
-    if (config_.progress) {
-      const double stageSeconds = std::chrono::duration<double>(Clock::now() - stageStart).count();
-      const double done = f + 1;
-      const double rate = stageSeconds / done;  // seconds per fern, this stage
-      const int percent = static_cast<int>(100.0 * done / config_.fernsPerStage);
-      if (tty || percent / 10 != lastReported / 10 || f + 1 == config_.fernsPerStage) {
-        std::fprintf(stderr, "%s[train] stage %d/%d fern %d/%d  elapsed %s  ETA %s  residual %.5f%s",
-                     tty ? "\r" : "", stageIndex + 1, config_.stages, f + 1, config_.fernsPerStage,
-                     clockText(elapsedBefore + stageSeconds).c_str(), clockText(rate * (remainingWork - done)).c_str(),
-                     std::sqrt(Yc.squaredNorm() / (static_cast<double>(N) * D)), tty ? "" : "\n");
-        lastReported = percent;
+void RegressorTrainer::fitTrees(Stage& stage, const AnchorPoints& unitMean, const RowMatrix& X, RowMatrix& Yc,
+                                std::mt19937_64& rng, const Progress& progress) const {
+  const Eigen::Index N = X.rows();
+  const int P = static_cast<int>(X.cols());
+  const int R = static_cast<int>(Yc.cols());
+  const int depth = stage.depth;
+  const int bins = stage.bins();
+  const int candidates = config_.treeSplits;
+
+  // The feature points on the mean shape's unit square, for the prior on a test's two points.
+  std::vector<cv::Point2f> position;
+  stage.features.locate(unitMean, position);
+  std::uniform_int_distribution<int> point(0, P - 1);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto drawPair = [&](PixelTest& test) {
+    for (;;) {
+      const int m = point(rng), n = point(rng);
+      if (m == n) continue;
+      const double distance = cv::norm(position[m] - position[n]);
+      if (config_.pairPrior <= 0 || unit(rng) < std::exp(-distance / config_.pairPrior)) {
+        test.first = static_cast<std::uint16_t>(m);
+        test.second = static_cast<std::uint16_t>(n);
+        return;
       }
     }
-  }
+  };
 
-  stage.pack(config_.coding);
-  // New estimates through the runtime code path, so a resumed run sees the same estimates.
-  tbb::parallel_for(Eigen::Index{0}, N, [&](Eigen::Index i) {
-    auto& s = samples[i];
-    std::vector<float> scratch;
-    s.estimate = stage.apply(images_[s.image], *s.placement, s.estimate, scratch);
-  });
-  return stage;
+  std::vector<int> nodeOf(N);    // each sample's node at the current level (index within the level)
+  std::vector<Eigen::Index> order(N);  // samples grouped by node
+  stage.trees.resize(config_.fernsPerStage);
+  for (int t = 0; t < config_.fernsPerStage; ++t) {
+    RegressionTree& tree = stage.trees[t];
+    tree.nodes.resize(static_cast<std::size_t>(bins - 1));
+    std::fill(nodeOf.begin(), nodeOf.end(), 0);
+    for (int level = 0; level < depth; ++level) {
+      const int width = 1 << level;  // nodes at this level
+      // Group the samples by node (stable: the sums below run in a fixed order).
+      std::vector<Eigen::Index> begin(width + 1, 0);
+      for (Eigen::Index i = 0; i < N; ++i) ++begin[nodeOf[i] + 1];
+      for (int k = 0; k < width; ++k) begin[k + 1] += begin[k];
+      std::vector<Eigen::Index> fill(begin.begin(), begin.end() - 1);
+      for (Eigen::Index i = 0; i < N; ++i) order[fill[nodeOf[i]]++] = i;
+
+      // Candidates per node: a pair from the prior, the threshold the difference of a random
+      // sample of the node (so that both sides get samples).
+      std::vector<PixelTest> tests(static_cast<std::size_t>(width) * candidates);
+      for (int k = 0; k < width; ++k)
+        for (int c = 0; c < candidates; ++c) {
+          PixelTest& test = tests[static_cast<std::size_t>(k) * candidates + c];
+          drawPair(test);
+          const Eigen::Index size = begin[k + 1] - begin[k];
+          const Eigen::Index i = size > 0 ? order[begin[k] + static_cast<Eigen::Index>(unit(rng) * size) % size] : 0;
+          test.threshold = size > 0 ? X(i, test.first) - X(i, test.second) : 0.0f;
+        }
+      // Each candidate's score: |S_left|²/n_left + |S_right|²/n_right (the residual's reduction).
+      std::vector<double> score(tests.size());
+      std::vector<Eigen::RowVectorXd> nodeSum(width, Eigen::RowVectorXd::Zero(R));
+      tbb::parallel_for(0, width, [&](int k) {
+        for (Eigen::Index j = begin[k]; j < begin[k + 1]; ++j) nodeSum[k] += Yc.row(order[j]).cast<double>();
+      });
+      tbb::parallel_for(std::size_t{0}, tests.size(), [&](std::size_t c) {
+        const int k = static_cast<int>(c / static_cast<std::size_t>(candidates));
+        const PixelTest& test = tests[c];
+        Eigen::RowVectorXd right = Eigen::RowVectorXd::Zero(R);
+        Eigen::Index rightCount = 0;
+        for (Eigen::Index j = begin[k]; j < begin[k + 1]; ++j) {
+          const Eigen::Index i = order[j];
+          if (X(i, test.first) - X(i, test.second) > test.threshold) {
+            right += Yc.row(i).cast<double>();
+            ++rightCount;
+          }
+        }
+        const Eigen::Index leftCount = begin[k + 1] - begin[k] - rightCount;
+        double value = 0;
+        if (rightCount > 0) value += right.squaredNorm() / static_cast<double>(rightCount);
+        if (leftCount > 0) value += (nodeSum[k] - right).squaredNorm() / static_cast<double>(leftCount);
+        score[c] = value;
+      });
+      for (int k = 0; k < width; ++k) {
+        int best = 0;
+        for (int c = 1; c < candidates; ++c)
+          if (score[static_cast<std::size_t>(k) * candidates + c] > score[static_cast<std::size_t>(k) * candidates + best]) best = c;
+        tree.nodes[static_cast<std::size_t>(width - 1 + k)] = tests[static_cast<std::size_t>(k) * candidates + best];
+      }
+      for (Eigen::Index i = 0; i < N; ++i) {
+        const PixelTest& test = tree.nodes[static_cast<std::size_t>(width - 1 + nodeOf[i])];
+        nodeOf[i] = 2 * nodeOf[i] + static_cast<int>(X(i, test.first) - X(i, test.second) > test.threshold);
+      }
+    }
+    // Leaves: nodeOf is now the leaf index, the same as RegressionTree::bin gives.
+    Eigen::MatrixXd sums = Eigen::MatrixXd::Zero(bins, R);
+    std::vector<int> counts(bins, 0);
+    for (Eigen::Index i = 0; i < N; ++i) {
+      sums.row(nodeOf[i]) += Yc.row(i).cast<double>();
+      ++counts[nodeOf[i]];
+    }
+    auto outputs = stage.outputs.middleRows(static_cast<Eigen::Index>(t) * bins, bins);
+    setOutputs(outputs, sums, counts);
+    for (Eigen::Index i = 0; i < N; ++i) Yc.row(i) -= outputs.row(nodeOf[i]);
+    progress(t, Yc);
+  }
 }
 
 }  // namespace dde::regression

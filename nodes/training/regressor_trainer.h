@@ -1,7 +1,9 @@
 // Training of the generic two-level boosted regressor (ESR, Cao et al. 2012): per stage,
-// feature points located from each sample's current estimate, the 400×400 pixel covariance
-// for correlation-based feature selection, then ferns fitted one after another to the
-// residual targets. Multi-threaded (TBB) over samples with fixed chunking, so results depend
+// feature points located from each sample's current estimate, then weak learners fitted one
+// after another to the residual targets: ferns (ESR: the 400×400 pixel covariance for
+// correlation-based test selection, random thresholds) or regression trees (ERT, Kazemi &
+// Sullivan 2014: each node's test the best of a few random candidates by the residual's
+// reduction, the candidate's two points drawn with a prior on their distance). Multi-threaded (TBB) over samples with fixed chunking, so results depend
 // only on the seed, never on the thread count or timing. Each stage's random numbers come
 // from (seed, stage index), so resuming from a checkpoint reproduces an uninterrupted run.
 #pragma once
@@ -9,6 +11,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <random>
 #include <vector>
 
 #include <Eigen/Core>
@@ -19,13 +22,20 @@
 
 namespace dde::regression {
 
+enum class WeakLearner { Fern, Tree };
+
 struct RegressorConfig {
   int stages = 10;            // first level (ESR: 10; DDE paper: 15)
-  int fernsPerStage = 500;    // second level (ESR: 500; DDE paper: 300)
-  int fernDepth = 5;          // F (both papers: 5)
+  WeakLearner learner = WeakLearner::Fern;
+  int fernsPerStage = 500;    // second level, ferns or trees (ESR: 500; DDE paper: 300; ERT: 500)
+  int fernDepth = 5;          // F (both papers: 5; ERT: 4)
+  int treeSplits = 20;        // trees: random candidate tests per node (ERT: 20)
+  double pairPrior = 0.1;     // trees: λ of the prior exp(−distance/λ) on a candidate's two
+                              // points, unit-square units (ERT: 0.1); 0: uniform
+  double learningRate = 1.0;  // ν: every bin output scaled by it (ESR: 1; ERT: 0.1)
   int featurePoints = 400;    // P per stage (both papers: 400)
   double featureSigma = 0.25; // Gaussian on the unit square of the mean shape
-  double shrinkageBeta = 1000;  // ESR's β: bin output shrunk by 1/(1+β/|bin|)
+  double shrinkageBeta = 1000;  // ESR's β: bin output = ν·(sum of its residuals)/(|bin| + β) (ERT: 0)
   int basisDimension = 0;     // per-stage target basis size; 0 = the full target space
   OutputCoding coding = OutputCoding::Int16;
   std::uint64_t seed = 1;
@@ -50,6 +60,10 @@ struct StageReport {
 
 class RegressorTrainer {
  public:
+  using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  // Reports a stage's progress after each weak learner (its index) and the residual left.
+  using Progress = std::function<void(int learner, const RowMatrix& residual)>;
+
   // `images` are CV_8UC1; every sample's image index must refer to one of them.
   RegressorTrainer(RegressorConfig config, const std::vector<cv::Mat>& images);
 
@@ -66,6 +80,13 @@ class RegressorTrainer {
   static double residual(const std::vector<TrainingSample>& samples);
 
  private:
+  // One stage's weak learners, fitted to the residuals Yc (basis coefficients) of the samples
+  // whose intensities are X; each learner's outputs are subtracted from Yc.
+  void setOutputs(Eigen::Ref<RowMatrix> outputs, const Eigen::MatrixXd& sums, const std::vector<int>& counts) const;
+  void fitFerns(Stage& stage, const RowMatrix& X, RowMatrix& Yc, std::mt19937_64& rng, const Progress& progress) const;
+  void fitTrees(Stage& stage, const AnchorPoints& unitMean, const RowMatrix& X, RowMatrix& Yc, std::mt19937_64& rng,
+                const Progress& progress) const;
+
   Stage trainStage(int stageIndex, std::vector<TrainingSample>& samples, const AnchorPoints& unitMean,
                    const std::vector<Triangle>& triangles, double elapsedBefore, double totalWork);
 

@@ -24,6 +24,9 @@ inline std::string regressorSettingsText(const RegressorConfig& r) {
   std::ostringstream text;
   text << r.fernsPerStage << ' ' << r.fernDepth << ' ' << r.featurePoints << ' ' << r.featureSigma << ' '
        << r.shrinkageBeta << ' ' << r.basisDimension << ' ' << static_cast<int>(r.coding) << ' ' << r.seed;
+  // Settings added later enter only away from their defaults, so older fingerprints stay valid.
+  if (r.learner == WeakLearner::Tree) text << " tree " << r.treeSplits << ' ' << r.pairPrior;
+  if (r.learningRate != 1.0) text << " nu " << r.learningRate;
   return text.str();
 }
 
@@ -88,11 +91,25 @@ class TrainingConfigReader {
       }
   }
 
-  // The `regressor:` section (stages, ferns, features, shrinkage, storage, seed, threads).
+  // The `regressor:` section (stages, weak learners, features, shrinkage, storage, seed, threads).
   void readRegressor(const YAML::Node& section, RegressorConfig& r) const {
-    onlyKeys(section, "regressor", {"stages", "ferns_per_stage", "fern_depth", "feature_points", "feature_sigma",
-                                    "shrinkage_beta", "basis_dimension", "output_bits", "seed", "threads"});
+    onlyKeys(section, "regressor", {"stages", "learner", "ferns_per_stage", "fern_depth", "tree_splits", "pair_prior",
+                                    "feature_points", "feature_sigma", "shrinkage_beta", "learning_rate",
+                                    "basis_dimension", "output_bits", "seed", "threads"});
     read(section, "regressor", "stages", r.stages, 1, 100);
+    if (section && section["learner"]) {
+      std::string learner;
+      try {
+        learner = section["learner"].as<std::string>();
+      } catch (const YAML::Exception&) {
+      }
+      if (learner == "fern") r.learner = WeakLearner::Fern;
+      else if (learner == "tree") r.learner = WeakLearner::Tree;
+      else fail("regressor.learner", "expected fern or tree");
+    }
+    read(section, "regressor", "tree_splits", r.treeSplits, 1, 1000);
+    read(section, "regressor", "pair_prior", r.pairPrior, 0, 100);
+    read(section, "regressor", "learning_rate", r.learningRate, 1e-4, 1);
     read(section, "regressor", "ferns_per_stage", r.fernsPerStage, 1, 10000);
     read(section, "regressor", "fern_depth", r.fernDepth, 1, 12);
     read(section, "regressor", "feature_points", r.featurePoints, 2, 4000);

@@ -42,6 +42,10 @@ TEST(TrainingConfig, ErrorsNameTheFileAndTheKey) {
   EXPECT_NE(e.find("expected 8, 16 or 32"), std::string::npos) << e;
   e = errorOf("runtime:\n  stored_guesses: 3\n  guesses: 5\n");
   EXPECT_NE(e.find("runtime.guesses"), std::string::npos) << e;
+  e = errorOf("regressor:\n  learner: forest\n");
+  EXPECT_NE(e.find("regressor.learner: expected fern or tree"), std::string::npos) << e;
+  e = errorOf("regressor:\n  learning_rate: 2\n");
+  EXPECT_NE(e.find("regressor.learning_rate: expected a value in"), std::string::npos) << e;
   e = errorOf("training: [1, 2\n");
   EXPECT_NE(e.find("not valid YAML"), std::string::npos) << e;
   EXPECT_THROW(loadLandmarkTrainingConfig(temporaryPath("absent.yaml")), std::runtime_error);
@@ -55,6 +59,25 @@ TEST(TrainingConfig, FingerprintIgnoresThreadsAndStageCountButNotTheSeed) {
   EXPECT_EQ(a.fingerprint(), b.fingerprint());
   b.regressor.seed = 99;
   EXPECT_NE(a.fingerprint(), b.fingerprint());
+  LandmarkTrainingConfig trees;
+  trees.regressor.learner = WeakLearner::Tree;
+  EXPECT_NE(a.fingerprint(), trees.fingerprint()) << "trees and ferns must not resume each other's checkpoints";
+  LandmarkTrainingConfig slower;
+  slower.regressor.learningRate = 0.1;
+  EXPECT_NE(a.fingerprint(), slower.fingerprint());
+}
+
+TEST(TrainingConfig, ReadsTheWeakLearnerSettings) {
+  const auto file = temporaryPath("trees.yaml");
+  std::filesystem::create_directories(file.parent_path());
+  std::ofstream(file) << "regressor:\n  learner: tree\n  tree_splits: 7\n  pair_prior: 0.2\n  learning_rate: 0.1\n";
+  const auto config = loadLandmarkTrainingConfig(file);
+  EXPECT_EQ(config.regressor.learner, WeakLearner::Tree);
+  EXPECT_EQ(config.regressor.treeSplits, 7);
+  EXPECT_DOUBLE_EQ(config.regressor.pairPrior, 0.2);
+  EXPECT_DOUBLE_EQ(config.regressor.learningRate, 0.1);
+  EXPECT_EQ(loadLandmarkTrainingConfig(std::filesystem::path(DDE_SOURCE_DIR) / "models/cpr2d_tiny.yaml").regressor.learner,
+            WeakLearner::Fern);
 }
 
 }  // namespace

@@ -137,6 +137,66 @@ TEST(LandmarkRegressor, ResumedTrainingEqualsAnUninterruptedRun) {
   EXPECT_EQ(fileBytes(a), fileBytes(b));
 }
 
+// The ERT weak learner: regression trees with split tests chosen by the residual's reduction.
+LandmarkTrainingConfig tinyTreeConfig() {
+  auto config = tinyConfig();
+  config.regressor.learner = WeakLearner::Tree;
+  config.regressor.fernDepth = 4;
+  config.regressor.shrinkageBeta = 0;
+  config.regressor.learningRate = 0.2;
+  return config;
+}
+
+TEST(LandmarkRegressor, TreesReduceTheErrorOfTheirGuessesOnValidationFaces) {
+  REQUIRE_DATA();
+  const auto config = tinyTreeConfig();
+  const auto model = LandmarkTrainer2d(config).train(loadFaces(dataset::Split::Train, config.maxImages, config.mirror));
+  ASSERT_FALSE(model.regressor.stages.front().trees.empty());
+  EXPECT_TRUE(model.regressor.stages.front().ferns.empty());
+  const auto faces = loadFaces(dataset::Split::Validation, 20, false);
+  const auto errors = meanErrors(model, faces);
+  EXPECT_LT(errors.regressed, 0.9 * errors.initial) << "initial " << errors.initial << " regressed " << errors.regressed;
+  EXPECT_LT(errors.regressed, meanErrors(model, faces, 1).regressed);
+  // The model file keeps the trees: the loaded model predicts the same, and writes the same bytes.
+  const auto file = temporaryPath("trees.bin"), again = temporaryPath("trees_again.bin");
+  model.save(file);
+  const auto loaded = LandmarkModel2d::load(file);
+  ASSERT_EQ(loaded.regressor.stages.front().trees.size(), model.regressor.stages.front().trees.size());
+  for (const auto& face : loadFaces(dataset::Split::Validation, 3, false)) {
+    const auto box = boundingBox(face.points);
+    EXPECT_TRUE(loaded.predict(face.gray, box).isApprox(model.predict(face.gray, box), 1e-9));
+  }
+  loaded.save(again);
+  EXPECT_EQ(fileBytes(file), fileBytes(again));
+}
+
+TEST(LandmarkRegressor, TreeTrainingIsDeterministicWhateverTheThreadCount) {
+  REQUIRE_DATA();
+  auto config = tinyTreeConfig();
+  config.regressor.stages = 1;
+  config.maxImages = 12;
+  const auto faces = loadFaces(dataset::Split::Train, config.maxImages, true);
+  config.regressor.threads = 1;
+  const auto a = temporaryPath("trees_1.bin"), b = temporaryPath("trees_2.bin");
+  LandmarkTrainer2d(config).train(faces).save(a);
+  config.regressor.threads = 2;
+  LandmarkTrainer2d(config).train(faces).save(b);
+  EXPECT_EQ(fileBytes(a), fileBytes(b));
+}
+
+TEST(RegressionTree, ReachesItsLeavesBreadthFirst) {
+  // Depth 2: the root tests point 0 against 1, its children (nodes 1 and 2) point 2 against 3
+  // at thresholds 0 and 10. A test is true when I[first] − I[second] > threshold.
+  RegressionTree tree;
+  tree.nodes = {{0, 1, 0.0f}, {2, 3, 0.0f}, {2, 3, 10.0f}};
+  const float leftLeft[] = {0, 5, 0, 5}, leftRight[] = {0, 5, 5, 0}, rightLeft[] = {5, 0, 5, 0},
+              rightRight[] = {5, 0, 20, 0};
+  EXPECT_EQ(tree.bin(leftLeft, 2), 0);
+  EXPECT_EQ(tree.bin(leftRight, 2), 1);
+  EXPECT_EQ(tree.bin(rightLeft, 2), 2);
+  EXPECT_EQ(tree.bin(rightRight, 2), 3);
+}
+
 TEST(LandmarkRegressor, RejectsUnusableTrainingInput) {
   LandmarkTrainer2d trainer(tinyConfig());
   EXPECT_THROW(trainer.train({}), std::invalid_argument);

@@ -2,7 +2,8 @@
 // DDE regressor on the tracker's first-frame path (2D landmarks → shape-vector fit →
 // DDE regression, paper §4.2), side by side with dlib's ERT predictor given the same boxes
 // (and, as dlib's fair variant, its own HOG detector's boxes, the convention its model was
-// trained with).
+// trained with); with --dlib-trained, also dlib's trainer on our own train split, the same
+// faces our regressors learn from.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -85,6 +86,9 @@ int runEval(const std::vector<std::string>& args) {
   parser.option("dde-stages", "N", "run only the first N stages of the DDE regressor (default: all)");
   parser.option("face-model", "FILE", "face model for --dde (default: the one `dde model build` wrote)", "");
   parser.flag("no-dlib", "skip the dlib peer");
+  parser.option("dlib-trained", "FILE",
+                "also evaluate a dlib predictor trained by dlib's own trainer on the project's train split "
+                "(`dde train --config models/dlib_ert.yaml` writes build/dlib_ert.dat), given the same boxes");
   if (auto status = parser.parse(args)) return *status;
   if (!parser.has("images") || !parser.has("out")) {
     std::cerr << "dde eval: --images and --out are required\n" << parser.help();
@@ -144,6 +148,16 @@ int runEval(const std::vector<std::string>& args) {
     else std::cerr << "dde eval: dlib is unavailable in this build; no side-by-side figures\n";
   }
 
+  std::optional<regression::DlibLandmarkPeer> dlibTrained;
+  if (parser.has("dlib-trained")) {
+    if (!regression::DlibLandmarkPeer::available())
+      throw std::runtime_error("--dlib-trained: this build has no dlib (install libdlib-dev, then rebuild)");
+    if (!fs::exists(parser.get("dlib-trained")))
+      throw std::runtime_error("--dlib-trained: " + parser.get("dlib-trained") +
+                               " not found (make it with `dde train --config models/dlib_ert.yaml`)");
+    dlibTrained.emplace(parser.get("dlib-trained"));
+  }
+
   auto load = dataset::loadFolder(parser.get("images"));
   for (const auto& error : load.errors) std::cerr << "dde eval: skipping " << error << "\n";
   auto faces = load.faces;
@@ -157,6 +171,7 @@ int runEval(const std::vector<std::string>& args) {
                                : std::string("dlib ERT (same landmark box)"),
                         {}, 0, 0};
   MethodResult dlibOwn{"dlib ERT (own HOG detector box)", {}, 0, 0};
+  MethodResult dlibSameFaces{"dlib ERT trainer, our train split", {}, 0, 0};
   for (std::size_t i = 0; i < faces.size(); ++i) {
     const auto& face = faces[i];
     const cv::Mat colour = cv::imread(face.image.string(), cv::IMREAD_COLOR);
@@ -213,6 +228,17 @@ int runEval(const std::vector<std::string>& args) {
       mine.errors.push_back(std::nullopt);
       if (ddeModel) dde3d.errors.push_back(std::nullopt);
     }
+    if (dlibTrained) {
+      if (peerBox) {
+        const auto begin = Clock::now();
+        const auto predicted = dlibTrained->predict(gray, *peerBox);
+        dlibSameFaces.seconds += std::chrono::duration<double>(Clock::now() - begin).count();
+        ++dlibSameFaces.runs;
+        dlibSameFaces.errors.push_back(regression::normalisedMeanError(predicted, truth));
+      } else {
+        dlibSameFaces.errors.push_back(std::nullopt);
+      }
+    }
     if (dlib) {
       if (peerBox) {
         const auto begin = Clock::now();
@@ -250,6 +276,7 @@ int runEval(const std::vector<std::string>& args) {
               "fail@0.08", "ms/face");
   printRow(mine);
   if (ddeModel) printRow(dde3d);
+  if (dlibTrained) printRow(dlibSameFaces);
   if (dlib) {
     printRow(dlibSame);
     printRow(dlibOwn);

@@ -4,12 +4,14 @@
 // the detector → landmark box calibrations of YuNet and Viola-Jones), `dde` the DDE shape-vector regressor trained on
 // the fit cache of `dde fit` (photos and their mirrors as fitted), `eyelids` the eye-opening
 // regressor of nodes/eyes/eyelid.h (both eyes of every training face, reported on validation),
-// `appearance` the face check of nodes/appearance/face_appearance.h (likewise).
+// `appearance` the face check of nodes/appearance/face_appearance.h (likewise), `dlib-ert`
+// dlib's own ERT trainer on the 2D regressor's faces (the peer of `dde eval --dlib-trained`).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <random>
+#include <set>
 
 #include <unistd.h>
 
@@ -27,7 +29,9 @@
 #include "nodes/fitting/expression_synthesis.h"
 #include "nodes/fitting/fit_cache.h"
 #include "nodes/training/dde_trainer.h"
+#include "nodes/training/dlib_peer.h"
 #include "nodes/training/landmark_trainer_2d.h"
+#include "nodes/training/training_synthesis.h"
 #include "nodes/training/training_config_reader.h"
 #include "tools/dde/args.h"
 #include "tools/dde/reference_compare.h"
@@ -72,43 +76,56 @@ LabelledSplits loadSplits(const cli::ArgParser& parser) {
   return splits;
 }
 
-void applyThreads(const cli::ArgParser& parser, regression::RegressorConfig& config) {
+void applyThreads(const cli::ArgParser& parser, int& threads) {
   if (!parser.has("threads")) return;
   try {
-    config.threads = std::stoi(parser.get("threads"));
+    threads = std::stoi(parser.get("threads"));
   } catch (const std::exception&) {
     throw std::runtime_error("--threads: expected a positive integer, got '" + parser.get("threads") + "'");
   }
-  if (config.threads < 1) throw std::runtime_error("--threads: expected a positive integer");
+  if (threads < 1) throw std::runtime_error("--threads: expected a positive integer");
 }
 
-int trainDde(const cli::ArgParser& parser) {
-  auto config = regression::loadDdeTrainingConfig(parser.get("config"));
-  applyThreads(parser, config.regressor);
-  const fs::path out = parser.has("out") ? parser.get("out") : "models/dde.bin";
-  const auto start = std::chrono::steady_clock::now();
-  const std::string faceModelPath = parser.get("face-model");
-  const face::FaceModel model =
-      face::FaceModel::load(faceModelPath.empty() ? face::defaultModelPath() : fs::path(faceModelPath));
-  fitting::FitCache fits = fitting::loadFitCache(parser.get("fits"));
-  for (const auto& face : fits.faces)
-    if (dataset::splitOf(face.name) != dataset::Split::Train)
-      throw std::runtime_error(parser.get("fits") + ": face " + face.name +
-                               " is in the validation split; fit the train split only (dde fit --split train)");
-  if (config.maxFaces > 0 && static_cast<int>(fits.faces.size()) > config.maxFaces) fits.faces.resize(config.maxFaces);
-
+// The photos of a fit cache as fitted (gray, flipped for mirrored fits), with a progress line.
+std::vector<cv::Mat> fittedImages(const fitting::FitCache& fits, const std::string& cacheName) {
   std::vector<cv::Mat> images;
   const Progress progress("reading images", fits.faces.size(), 200);
   for (std::size_t i = 0; i < fits.faces.size(); ++i) {
     const auto& face = fits.faces[i];
     cv::Mat gray = cv::imread(face.image.string(), cv::IMREAD_GRAYSCALE);
-    if (gray.empty()) throw std::runtime_error("cannot read image " + face.image.string() + " (named by " + parser.get("fits") + ")");
+    if (gray.empty()) throw std::runtime_error("cannot read image " + face.image.string() + " (named by " + cacheName + ")");
     if (gray.cols != face.imageWidth || gray.rows != face.imageHeight)
       throw std::runtime_error(face.image.string() + ": the image is not the size it was fitted at; re-run `dde fit`");
     if (face.mirrored) cv::flip(gray, gray, 1);
     images.push_back(gray);
     progress.done(i + 1);
   }
+  return images;
+}
+
+// The fit cache of the train split only (a validation face in it is an error).
+fitting::FitCache trainFits(const std::string& file) {
+  fitting::FitCache fits = fitting::loadFitCache(file);
+  for (const auto& face : fits.faces)
+    if (dataset::splitOf(face.name) != dataset::Split::Train)
+      throw std::runtime_error(file + ": face " + face.name +
+                               " is in the validation split; fit the train split only (dde fit --split train)");
+  return fits;
+}
+
+int trainDde(const cli::ArgParser& parser) {
+  auto config = regression::loadDdeTrainingConfig(parser.get("config"));
+  applyThreads(parser, config.regressor.threads);
+  const fs::path out = parser.has("out") ? parser.get("out") : "models/dde.bin";
+  const auto start = std::chrono::steady_clock::now();
+  const std::string faceModelPath = parser.get("face-model");
+  const face::FaceModel model =
+      face::FaceModel::load(faceModelPath.empty() ? face::defaultModelPath() : fs::path(faceModelPath));
+  fitting::FitCache fits = trainFits(parser.get("fits"));
+  if (config.maxFaces > 0 && static_cast<int>(fits.faces.size()) > config.maxFaces) fits.faces.resize(config.maxFaces);
+
+  std::vector<cv::Mat> images = fittedImages(fits, parser.get("fits"));
+  const std::size_t fitted = fits.faces.size();
 
   if (config.synthesizedExpressions > 0) {
     // Expression transfer: copies of every fitted face with a random smile and/or brows.
@@ -142,6 +159,16 @@ int trainDde(const cli::ArgParser& parser) {
     }
     std::fprintf(stderr, "[train] %zu fitted faces + %zu with transferred expressions\n", originals,
                  originals * copies);
+  }
+  if (config.copies.copiesPerFace() > 0) {
+    const std::vector<fitting::FittedFace> photos(fits.faces.begin(), fits.faces.begin() + static_cast<std::ptrdiff_t>(fitted));
+    const std::vector<cv::Mat> photoImages(images.begin(), images.begin() + static_cast<std::ptrdiff_t>(fitted));
+    auto made = regression::synthesizeCopies(model, photos, photoImages, config.copies);
+    for (auto& copy : made) {
+      fits.faces.push_back(std::move(copy.face));
+      images.push_back(std::move(copy.image));
+    }
+    std::fprintf(stderr, "[train] + %zu turned, photometric and occluded copies of the fitted faces\n", fitted * config.copies.copiesPerFace());
   }
 
   const fs::path checkpoint = out.string() + ".checkpoint";
@@ -183,9 +210,77 @@ void calibrateDetectors(regression::LandmarkModel2d& model, const std::vector<da
                  name, m.samples, faces.size(), m.shiftX, m.shiftY, m.scaleX, m.scaleY);
 }
 
+// The faces' gray images and points, then (with `mirror`) every one flipped.
+std::vector<regression::LabelledImage> labelledImages(const std::vector<dataset::LabelledFace>& faces, bool mirror) {
+  std::vector<regression::LabelledImage> images;
+  for (const auto& face : faces) {
+    cv::Mat gray = cv::imread(face.image.string(), cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) throw std::runtime_error("cannot read image " + face.image.string());
+    images.push_back({face.name, gray, toPoints(face.points)});
+  }
+  const std::size_t originals = images.size();
+  if (mirror)
+    for (std::size_t i = 0; i < originals; ++i) {
+      cv::Mat flipped;
+      cv::flip(images[i].gray, flipped, 1);
+      images.push_back({faces[i].name + "#mirrored", flipped,
+                        toPoints(dataset::mirrorLandmarks(faces[i].points, images[i].gray.cols))});
+    }
+  return images;
+}
+
+// dlib's own ERT trainer on the same faces as the 2D regressor (train split, mirrored, each
+// face's landmark box): the peer `dde eval --dlib-trained` measures beside ours.
+int trainDlibErt(const cli::ArgParser& parser) {
+  regression::TrainingConfigReader reader(parser.get("config"));
+  const YAML::Node& root = reader.root();
+  reader.onlyKeys(root, "(top level)", {"model", "trainer", "training"});
+  regression::DlibTrainerConfig config;
+  const auto trainer = root["trainer"];
+  reader.onlyKeys(trainer, "trainer", {"cascade_depth", "tree_depth", "trees_per_level", "nu", "oversampling",
+                                       "feature_pool_size", "lambda", "test_splits", "feature_pool_padding", "threads"});
+  reader.read(trainer, "trainer", "cascade_depth", config.cascadeDepth, 1, 100);
+  reader.read(trainer, "trainer", "tree_depth", config.treeDepth, 1, 12);
+  reader.read(trainer, "trainer", "trees_per_level", config.treesPerLevel, 1, 100000);
+  reader.read(trainer, "trainer", "nu", config.nu, 1e-4, 1);
+  reader.read(trainer, "trainer", "oversampling", config.oversampling, 1, 1000);
+  reader.read(trainer, "trainer", "feature_pool_size", config.featurePoolSize, 2, 100000);
+  reader.read(trainer, "trainer", "lambda", config.lambda, 1e-6, 100);
+  reader.read(trainer, "trainer", "test_splits", config.testSplits, 1, 1000);
+  reader.read(trainer, "trainer", "feature_pool_padding", config.featurePoolPadding, 0, 10);
+  reader.read(trainer, "trainer", "threads", config.threads, 1, 256);
+  applyThreads(parser, config.threads);
+  bool mirror = true;
+  const auto training = root["training"];
+  reader.onlyKeys(training, "training", {"mirror"});
+  reader.read(training, "training", "mirror", mirror, 0, 1);
+  if (!regression::DlibLandmarkPeer::available())
+    throw std::runtime_error(parser.get("config") + ": this build has no dlib (install libdlib-dev, then rebuild)");
+
+  const fs::path facesDir = parser.has("faces") ? fs::path(parser.get("faces")) : dataDir() / "faces";
+  const fs::path out = parser.has("out") ? parser.get("out") : "build/dlib_ert.dat";
+  const auto start = std::chrono::steady_clock::now();
+  auto load = dataset::loadFolder(facesDir);
+  for (const auto& error : load.errors) std::cerr << "dde train: skipping " << error << "\n";
+  const auto faces = dataset::select(load.faces, dataset::Split::Train);
+  if (faces.size() < 2) throw std::runtime_error("fewer than two training faces in " + facesDir.string());
+  std::vector<regression::DlibTrainingFace> trainingFaces;
+  for (auto& image : labelledImages(faces, mirror))
+    trainingFaces.push_back({image.gray, regression::boundingBox(image.points), image.points});
+  std::cerr << "[train] dlib's ERT trainer on " << faces.size() << " training faces from " << facesDir.string()
+            << (mirror ? " (+ mirrored)" : "") << ", their landmark boxes\n";
+  if (out.has_parent_path()) fs::create_directories(out.parent_path());
+  regression::trainDlibPredictor(trainingFaces, config, out);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("trained %s: %zu images, %d cascade levels x %d trees, %.1f MB, %.0f s\n", out.string().c_str(),
+              trainingFaces.size(), config.cascadeDepth, config.treesPerLevel,
+              static_cast<double>(fs::file_size(out)) / 1e6, seconds);
+  return 0;
+}
+
 int trainLandmarks2d(const cli::ArgParser& parser) {
   auto config = regression::loadLandmarkTrainingConfig(parser.get("config"));
-  applyThreads(parser, config.regressor);
+  applyThreads(parser, config.regressor.threads);
   const fs::path facesDir = parser.has("faces") ? fs::path(parser.get("faces")) : dataDir() / "faces";
   const fs::path out = parser.has("out") ? parser.get("out") : "models/cpr2d.bin";
   const auto start = std::chrono::steady_clock::now();
@@ -203,22 +298,23 @@ int trainLandmarks2d(const cli::ArgParser& parser) {
     return 0;
   }
 
-  std::vector<regression::LabelledImage> images;
-  for (const auto& face : faces) {
-    cv::Mat gray = cv::imread(face.image.string(), cv::IMREAD_GRAYSCALE);
-    if (gray.empty()) throw std::runtime_error("cannot read image " + face.image.string());
-    images.push_back({face.name, gray, toPoints(face.points)});
-  }
-  const std::size_t originals = images.size();
-  if (config.mirror)
-    for (std::size_t i = 0; i < originals; ++i) {
-      cv::Mat flipped;
-      cv::flip(images[i].gray, flipped, 1);
-      images.push_back({faces[i].name + "#mirrored", flipped,
-                        toPoints(dataset::mirrorLandmarks(faces[i].points, images[i].gray.cols))});
-    }
-  std::cerr << "[train] " << originals << " training faces from " << facesDir.string()
+  auto images = labelledImages(faces, config.mirror);
+  std::cerr << "[train] " << faces.size() << " training faces from " << facesDir.string()
             << (config.mirror ? " (+ mirrored)" : "") << "\n";
+  if (config.synthesis.copiesPerFace() > 0) {
+    // The copies come from the fitted photos (the same train split, photos and mirrors).
+    fitting::FitCache fits = trainFits(parser.get("fits"));
+    std::set<std::string> chosen;
+    for (const auto& face : faces) chosen.insert(face.name);
+    std::erase_if(fits.faces, [&](const fitting::FittedFace& f) { return !chosen.count(f.name) || (f.mirrored && !config.mirror); });
+    const std::string faceModelPath = parser.get("face-model");
+    const face::FaceModel model =
+        face::FaceModel::load(faceModelPath.empty() ? face::defaultModelPath() : fs::path(faceModelPath));
+    const auto made = regression::synthesizeCopies(model, fits.faces, fittedImages(fits, parser.get("fits")), config.synthesis);
+    for (const auto& copy : made) images.push_back({copy.face.name, copy.image, toPoints(copy.face.points)});
+    std::cerr << "[train] + " << made.size() << " turned, photometric and occluded copies of " << fits.faces.size()
+              << " fitted faces (" << parser.get("fits") << ")\n";
+  }
 
   const fs::path checkpoint = out.string() + ".checkpoint";
   regression::LandmarkTrainer2d trainer(config);
@@ -390,16 +486,17 @@ int runTrain(const std::vector<std::string>& args) {
                         "The configuration's `model:` key says which: landmarks2d (default; the 2D first-frame "
                         "regressor, from the labelled faces, mirrored as configured) or dde (the DDE shape-vector "
                         "regressor, from the fit cache of `dde fit`) or eyelids (the eye-opening regressor, from "
-                        "the labelled faces) or appearance (the face check behind each track's confidence, from the labelled faces). The regressors write a checkpoint OUT.checkpoint after every stage "
+                        "the labelled faces) or appearance (the face check behind each track's confidence, from the labelled faces) or dlib-ert "
+                        "(dlib's own ERT trainer on the 2D regressor's faces, the peer of `dde eval --dlib-trained`). The regressors write a checkpoint OUT.checkpoint after every stage "
                         "and resume from it when rerun with the same configuration.");
   parser.option("config", "FILE", "training configuration (YAML): models/cpr2d.yaml, models/dde.yaml, models/eyelids.yaml or "
                 "models/appearance.yaml",
                 "models/cpr2d.yaml");
-  parser.option("out", "FILE", "model file to write (default: models/cpr2d.bin, models/dde.bin, models/eyelids.bin or "
-                "models/appearance.bin)");
-  parser.option("faces", "DIR", "labelled faces, landmarks2d, eyelids and appearance (default: $DDE_DATA_DIR/faces)");
-  parser.option("fits", "CACHE", "fit cache of the train split, dde only (from `dde fit`)", "build/train.ddefit");
-  parser.option("face-model", "FILE", "face model, dde only (default: the one `dde model build` wrote)", "");
+  parser.option("out", "FILE", "model file to write (default: models/cpr2d.bin, models/dde.bin, models/eyelids.bin, "
+                "models/appearance.bin or build/dlib_ert.dat)");
+  parser.option("faces", "DIR", "labelled faces, all but dde (default: $DDE_DATA_DIR/faces)");
+  parser.option("fits", "CACHE", "fit cache of the train split (from `dde fit`): dde, and landmarks2d with synthesis", "build/train.ddefit");
+  parser.option("face-model", "FILE", "face model, dde and landmarks2d with synthesis (default: the one `dde model build` wrote)", "");
   parser.option("synthesis-sheet", "IMAGE", "dde with synthesis: write a contact sheet of photos beside their copies (.png or .jpg)");
   parser.option("threads", "N", "worker threads (overrides regressor.threads)");
   parser.flag("calibrate-only", "landmarks2d: only re-learn the detector box mappings of the model in --out, on the train split");
@@ -409,10 +506,11 @@ int runTrain(const std::vector<std::string>& args) {
   if (kind == "landmarks2d") return trainLandmarks2d(parser);
   if (kind == "eyelids") return trainEyelids(parser);
   if (kind == "appearance") return trainAppearance(parser);
-  throw std::runtime_error(parser.get("config") + ": model: expected landmarks2d, dde, eyelids or appearance, got '" +
+  if (kind == "dlib-ert") return trainDlibErt(parser);
+  throw std::runtime_error(parser.get("config") + ": model: expected landmarks2d, dde, eyelids, appearance or dlib-ert, got '" +
                            kind + "'");
 }
 
 }  // namespace
 
-DDE_COMMAND(train, "train the 2D landmark, DDE or eyelid regressor or the face check on the train split", runTrain);
+DDE_COMMAND(train, "train the 2D landmark, DDE or eyelid regressor, the face check or dlib's peer on the train split", runTrain);
