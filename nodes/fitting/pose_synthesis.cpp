@@ -16,9 +16,9 @@ namespace {
 
 constexpr double kFrontal = 5 * 3.14159265358979323846 / 180;  // within it a face may turn either way
 
-// The way the model's face looks, in model space (ICT: +z; the camera looks along +z, so a
-// face turned to the camera looks along −z there).
-const Eigen::Vector3d kForward(0, 0, 1);
+// The way the model's face looks, in model space: −z (its axes are the camera's for a face
+// looking into it, as in nodes/eyes/gaze.h).
+const Eigen::Vector3d kForward(0, 0, -1);
 
 Eigen::Vector3d direction(const HeadAngles& a) {
   return {std::sin(a.yaw) * std::cos(a.pitch), -std::sin(a.pitch), -std::cos(a.yaw) * std::cos(a.pitch)};

@@ -191,9 +191,10 @@ DdeModel DdeTrainer::train(const fitting::FitCache& fits, const std::vector<cv::
   tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, config_.regressor.threads);
   auto samples = makeSamples(fits, model.scales);
   if (config_.regressor.progress)
-    std::fprintf(stderr, "[train] %zu fitted faces, %zu guess-truth pairs (%d per face), %d stages x %d ferns (depth %d)\n",
+    std::fprintf(stderr, "[train] %zu fitted faces, %zu guess-truth pairs (%d per face), %d stages x %d %s (depth %d)\n",
                  fits.faces.size(), samples.size(), config_.pairsPerFace(), config_.regressor.stages,
-                 config_.regressor.fernsPerStage, config_.regressor.fernDepth);
+                 config_.regressor.fernsPerStage, config_.regressor.learner == WeakLearner::Tree ? "trees" : "ferns",
+                 config_.regressor.fernDepth);
   RegressorConfig regressorConfig = config_.regressor;
   regressorConfig.stages += config_.displacementStages;
   RegressorTrainer trainer(regressorConfig, images);

@@ -115,9 +115,9 @@ LandmarkModel2d LandmarkTrainer2d::train(const std::vector<LabelledImage>& image
   for (const auto& image : images) grays.push_back(image.gray);
   auto samples = makeSamples(images, model.meanShape);
   if (config_.regressor.progress)
-    std::fprintf(stderr, "[train] %zu images, %zu guess-truth pairs, %d stages x %d ferns (depth %d), %d feature points\n",
+    std::fprintf(stderr, "[train] %zu images, %zu guess-truth pairs, %d stages x %d %s (depth %d), %d feature points\n",
                  images.size(), samples.size(), config_.regressor.stages, config_.regressor.fernsPerStage,
-                 config_.regressor.fernDepth, config_.regressor.featurePoints);
+                 config_.regressor.learner == WeakLearner::Tree ? "trees" : "ferns", config_.regressor.fernDepth, config_.regressor.featurePoints);
   RegressorTrainer trainer(config_.regressor, grays);
   model.regressor = trainer.train(samples, std::move(partial), checkpointWriter(model, checkpoint));
   return model;

@@ -305,12 +305,13 @@ void RegressorTrainer::fitTrees(Stage& stage, const AnchorPoints& unitMean, cons
   stage.features.locate(unitMean, position);
   std::uniform_int_distribution<int> point(0, P - 1);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
+  // Rejection sampling; a prior so narrow that it rejects 10,000 draws takes the last one.
   auto drawPair = [&](PixelTest& test) {
-    for (;;) {
+    for (int attempt = 0;; ++attempt) {
       const int m = point(rng), n = point(rng);
       if (m == n) continue;
       const double distance = cv::norm(position[m] - position[n]);
-      if (config_.pairPrior <= 0 || unit(rng) < std::exp(-distance / config_.pairPrior)) {
+      if (config_.pairPrior <= 0 || attempt >= 10000 || unit(rng) < std::exp(-distance / config_.pairPrior)) {
         test.first = static_cast<std::uint16_t>(m);
         test.second = static_cast<std::uint16_t>(n);
         return;
@@ -346,27 +347,28 @@ void RegressorTrainer::fitTrees(Stage& stage, const AnchorPoints& unitMean, cons
           test.threshold = size > 0 ? X(i, test.first) - X(i, test.second) : 0.0f;
         }
       // Each candidate's score: |S_left|²/n_left + |S_right|²/n_right (the residual's reduction).
+      // (Float sums, in a fixed order: fast, and the same whatever the thread count.)
       std::vector<double> score(tests.size());
-      std::vector<Eigen::RowVectorXd> nodeSum(width, Eigen::RowVectorXd::Zero(R));
+      std::vector<Eigen::RowVectorXf> nodeSum(width, Eigen::RowVectorXf::Zero(R));
       tbb::parallel_for(0, width, [&](int k) {
-        for (Eigen::Index j = begin[k]; j < begin[k + 1]; ++j) nodeSum[k] += Yc.row(order[j]).cast<double>();
+        for (Eigen::Index j = begin[k]; j < begin[k + 1]; ++j) nodeSum[k] += Yc.row(order[j]);
       });
       tbb::parallel_for(std::size_t{0}, tests.size(), [&](std::size_t c) {
         const int k = static_cast<int>(c / static_cast<std::size_t>(candidates));
         const PixelTest& test = tests[c];
-        Eigen::RowVectorXd right = Eigen::RowVectorXd::Zero(R);
+        Eigen::RowVectorXf right = Eigen::RowVectorXf::Zero(R);
         Eigen::Index rightCount = 0;
         for (Eigen::Index j = begin[k]; j < begin[k + 1]; ++j) {
           const Eigen::Index i = order[j];
           if (X(i, test.first) - X(i, test.second) > test.threshold) {
-            right += Yc.row(i).cast<double>();
+            right += Yc.row(i);
             ++rightCount;
           }
         }
         const Eigen::Index leftCount = begin[k + 1] - begin[k] - rightCount;
         double value = 0;
-        if (rightCount > 0) value += right.squaredNorm() / static_cast<double>(rightCount);
-        if (leftCount > 0) value += (nodeSum[k] - right).squaredNorm() / static_cast<double>(leftCount);
+        if (rightCount > 0) value += right.cast<double>().squaredNorm() / static_cast<double>(rightCount);
+        if (leftCount > 0) value += (nodeSum[k] - right).cast<double>().squaredNorm() / static_cast<double>(leftCount);
         score[c] = value;
       });
       for (int k = 0; k < width; ++k) {

@@ -34,7 +34,7 @@ Photo photo() {
   f.focal = 640;
   f.identity = Eigen::VectorXd::Zero(model.identityCount());
   f.expression = Eigen::VectorXd::Zero(model.expressionCount());
-  f.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));  // ICT's +y is up
+  f.rotation = Eigen::Quaterniond::Identity();  // the model looks into the camera upright
   f.translation = {0, 0, 60};
   const face::LandmarkEvaluator evaluator(model, f.identity);
   const face::RigidPose pose{f.rotation, f.translation};

@@ -35,8 +35,7 @@ Photo photo(double yaw = 0) {
   f.focal = 640;
   f.identity = Eigen::VectorXd::Zero(model.identityCount());
   f.expression = Eigen::VectorXd::Zero(model.expressionCount());
-  f.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY())) *
-               Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));  // ICT's +y is up
+  f.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()));
   f.translation = {0, 0, 60};
   const face::LandmarkEvaluator evaluator(model, f.identity);
   const face::RigidPose pose{f.rotation, f.translation};
@@ -48,7 +47,14 @@ Photo photo(double yaw = 0) {
 }
 
 TEST(PoseSynthesis, HeadAnglesOfAFrontalAndATurnedFace) {
-  const HeadAngles frontal = headAngles(photo().face.rotation);
+  // The model's own pose looks into the camera: its nose tip is nearer than its eye corners.
+  const Photo p = photo();
+  const face::Landmarks seen = face::LandmarkEvaluator(testModel(), p.face.identity)
+                                   .evaluate(p.face.expression, {p.face.rotation, p.face.translation}, {p.face.focal, p.face.principalPoint});
+  EXPECT_LT(seen.camera(2, 30), seen.camera(2, 36));
+  EXPECT_LT(seen.camera(2, 30), seen.camera(2, 45));
+  EXPECT_LT(seen.image(1, 27), seen.image(1, 8)) << "upright: the nose bridge above the chin";
+  const HeadAngles frontal = headAngles(p.face.rotation);
   EXPECT_NEAR(frontal.yaw, 0, 1e-9);
   EXPECT_NEAR(frontal.pitch, 0, 1e-9);
   EXPECT_NEAR(std::abs(headAngles(photo(20 * kDegree).face.rotation).yaw), 20 * kDegree, 1e-9);

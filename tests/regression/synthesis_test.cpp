@@ -69,7 +69,7 @@ TEST(TrainingSynthesis, CopiesComeInOrderWithTheirNames) {
   face.focal = 320;
   face.identity = Eigen::VectorXd::Zero(model.identityCount());
   face.expression = Eigen::VectorXd::Zero(model.expressionCount());
-  face.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+  face.rotation = Eigen::Quaterniond::Identity();
   face.translation = {0, 0, 60};
   const face::LandmarkEvaluator evaluator(model, face.identity);
   face.bindings = evaluator.bindings(face.expression, {face.rotation, face.translation}, {face.focal, face.principalPoint});

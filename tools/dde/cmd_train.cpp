@@ -76,6 +76,19 @@ LabelledSplits loadSplits(const cli::ArgParser& parser) {
   return splits;
 }
 
+// --max-faces and --no-synthesis, for studies of the training data (tools/data_study.sh).
+void applyDataStudyOptions(const cli::ArgParser& parser, int& maxFaces, regression::SynthesisCounts& copies) {
+  if (parser.has("max-faces")) {
+    try {
+      maxFaces = std::stoi(parser.get("max-faces"));
+    } catch (const std::exception&) {
+      maxFaces = 0;
+    }
+    if (maxFaces < 1) throw std::runtime_error("--max-faces: expected a positive integer, got '" + parser.get("max-faces") + "'");
+  }
+  if (parser.has("no-synthesis")) copies = {};
+}
+
 void applyThreads(const cli::ArgParser& parser, int& threads) {
   if (!parser.has("threads")) return;
   try {
@@ -116,6 +129,8 @@ fitting::FitCache trainFits(const std::string& file) {
 int trainDde(const cli::ArgParser& parser) {
   auto config = regression::loadDdeTrainingConfig(parser.get("config"));
   applyThreads(parser, config.regressor.threads);
+  applyDataStudyOptions(parser, config.maxFaces, config.copies);
+  if (parser.has("no-synthesis")) config.synthesizedExpressions = 0;
   const fs::path out = parser.has("out") ? parser.get("out") : "models/dde.bin";
   const auto start = std::chrono::steady_clock::now();
   const std::string faceModelPath = parser.get("face-model");
@@ -281,6 +296,7 @@ int trainDlibErt(const cli::ArgParser& parser) {
 int trainLandmarks2d(const cli::ArgParser& parser) {
   auto config = regression::loadLandmarkTrainingConfig(parser.get("config"));
   applyThreads(parser, config.regressor.threads);
+  applyDataStudyOptions(parser, config.maxImages, config.synthesis);
   const fs::path facesDir = parser.has("faces") ? fs::path(parser.get("faces")) : dataDir() / "faces";
   const fs::path out = parser.has("out") ? parser.get("out") : "models/cpr2d.bin";
   const auto start = std::chrono::steady_clock::now();
@@ -499,6 +515,9 @@ int runTrain(const std::vector<std::string>& args) {
   parser.option("face-model", "FILE", "face model, dde and landmarks2d with synthesis (default: the one `dde model build` wrote)", "");
   parser.option("synthesis-sheet", "IMAGE", "dde with synthesis: write a contact sheet of photos beside their copies (.png or .jpg)");
   parser.option("threads", "N", "worker threads (overrides regressor.threads)");
+  parser.option("max-faces", "N", "landmarks2d and dde: train on the first N faces only (overrides training.max_images, "
+                "pairs.max_faces; dde counts a photo and its mirror as 2)");
+  parser.flag("no-synthesis", "landmarks2d and dde: leave out the configuration's synthesized training faces");
   parser.flag("calibrate-only", "landmarks2d: only re-learn the detector box mappings of the model in --out, on the train split");
   if (auto status = parser.parse(args)) return *status;
   const std::string kind = regression::TrainingConfigReader(parser.get("config")).modelKind();
