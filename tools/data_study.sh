@@ -39,8 +39,9 @@ for n in $counts; do
     echo "[data study] $n faces, $kind: $images training images, mean $mean%, median $median% ($seconds s)" >&2
   done
 done
-if python3 -c 'import matplotlib' 2> /dev/null; then
-  python3 "$(dirname "$0")/plot_data_study.py" "$out/data_study.csv" "$out/data_study.png"
+python=${PYTHON:-/usr/bin/python3}  # Debian's, where apt-get puts python3-matplotlib
+if $python -c 'import matplotlib' 2> /dev/null; then
+  $python "$(dirname "$0")/plot_data_study.py" "$out/data_study.csv" "$out/data_study.png"
 else
   echo "[data study] python3-matplotlib is not installed: no plot (apt-get install python3-matplotlib)" >&2
 fi

@@ -23,10 +23,13 @@ std::string errorOf(const std::string& yaml) {
 
 TEST(TrainingConfig, ReadsTheShippedConfigurations) {
   const auto full = loadLandmarkTrainingConfig(std::filesystem::path(DDE_SOURCE_DIR) / "models/cpr2d.yaml");
-  EXPECT_EQ(full.regressor.fernDepth, 5);
+  EXPECT_EQ(full.regressor.learner, WeakLearner::Tree);  // ERT's trees, depth 4, ν 0.1, no β
+  EXPECT_EQ(full.regressor.fernDepth, 4);
   EXPECT_EQ(full.regressor.featurePoints, 400);
-  EXPECT_EQ(full.regressor.shrinkageBeta, 1000);
+  EXPECT_EQ(full.regressor.shrinkageBeta, 0);
+  EXPECT_DOUBLE_EQ(full.regressor.learningRate, 0.1);
   EXPECT_TRUE(full.mirror);
+  EXPECT_EQ(full.synthesis.copiesPerFace(), 0);
   const auto tiny = tinyConfig();
   EXPECT_LT(tiny.regressor.stages * tiny.regressor.fernsPerStage, full.regressor.stages * full.regressor.fernsPerStage);
 }

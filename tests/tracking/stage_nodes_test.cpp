@@ -4,6 +4,7 @@
 // that tools/setup.sh builds.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include <opencv2/imgcodecs.hpp>
@@ -187,9 +188,25 @@ TEST(DdeRegression, RegressesThePhotosLandmarksFromTheStart) {
   REQUIRE_PHOTO();
   const FaceTracks out = regressedPhoto();
   ASSERT_EQ(out.faces.size(), 1u);
-  // Measured 0.090 of the eye distance on this photo with the 20 Dec model (validation mean 0.050).
-  EXPECT_LT(meanError(out.faces.front().landmarks, photo()->points), 0.10);
   EXPECT_TRUE(out.faces.front().state->regressedDisplacements);
+  // Over the first 10 validation photos (one photo alone swings with the 2D start: 0.09 with
+  // the ferns model, 0.13 with the trees, whose other nine are better), the median error:
+  // measured 0.075 (ferns) and 0.069 (trees) of the eye distance.
+  const auto validation = dataset::select(dataset::loadFolder(dataDir() / "faces").faces, dataset::Split::Validation);
+  std::vector<double> errors;
+  for (std::size_t i = 0; i < std::min<std::size_t>(10, validation.size()); ++i) {
+    const auto& face = validation[i];
+    NodeRunner start("TrackStart");
+    start.push("FRAME", capture::VideoFrame{cv::imread(face.image.string()), 0, 0.0}, 0)
+        .push("FACES", boxes({regression::boundingBox(face.points)}), 0);
+    start.run();
+    NodeRunner regress("DdeRegression");
+    regress.push("TRACKS", start.values<FaceTracks>("TRACKS").front(), 0);
+    regress.run();
+    errors.push_back(meanError(regress.values<FaceTracks>("TRACKS").front().faces.front().landmarks, face.points));
+  }
+  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+  EXPECT_LT(errors[errors.size() / 2], 0.08);
 }
 
 TEST(DdeRegression, AFaceWithoutTrackerStateIsAnErrorNamingIt) {
@@ -310,3 +327,4 @@ TEST(FrameSelection, ChoosesANewUsersFirstFramesThenOnlyNewOnes) {
 
 }  // namespace
 }  // namespace dde::tracking
+
