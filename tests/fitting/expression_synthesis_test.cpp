@@ -9,41 +9,15 @@
 #include "nodes/face_model/landmarks.h"
 #include "nodes/fitting/expression_synthesis.h"
 #include "tests/face_model/test_model.h"
+#include "tests/fitting/fitted_photo.h"
 
 namespace dde::fitting {
 namespace {
 
 using face::testing::testModel;
 
-// A frontal face of the test model 60 cm from a 640-pixel camera over a textured photo.
-struct Photo {
-  FittedFace face;
-  cv::Mat gray;
-};
-
-Photo photo() {
-  const face::FaceModel& model = testModel();
-  Photo p;
-  p.gray = cv::Mat(480, 640, CV_8UC1);
-  cv::randu(p.gray, 40, 220);
-  cv::GaussianBlur(p.gray, p.gray, cv::Size(7, 7), 2.0);
-  FittedFace& f = p.face;
-  f.name = "synthetic/face_1";
-  f.imageWidth = 640, f.imageHeight = 480;
-  f.principalPoint = {319.5, 239.5};
-  f.focal = 640;
-  f.identity = Eigen::VectorXd::Zero(model.identityCount());
-  f.expression = Eigen::VectorXd::Zero(model.expressionCount());
-  f.rotation = Eigen::Quaterniond::Identity();  // the model looks into the camera upright
-  f.translation = {0, 0, 60};
-  const face::LandmarkEvaluator evaluator(model, f.identity);
-  const face::RigidPose pose{f.rotation, f.translation};
-  const face::Camera camera{f.focal, f.principalPoint};
-  f.bindings = evaluator.bindings(f.expression, pose, camera);
-  f.displacement = dataset::Landmarks::Constant(0.5);
-  f.points = evaluator.evaluate(f.expression, pose, camera, &f.bindings).image.transpose() + f.displacement;
-  return p;
-}
+using Photo = testing::FittedPhoto;
+Photo photo() { return testing::fittedPhoto(); }
 
 double mouthWidth(const dataset::Landmarks& points) { return (points.row(54) - points.row(48)).norm(); }
 

@@ -8,10 +8,10 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "nodes/face_model/landmarks.h"
 #include "nodes/training/image_augmentation.h"
 #include "nodes/training/training_synthesis.h"
 #include "tests/face_model/test_model.h"
+#include "tests/fitting/fitted_photo.h"
 #include "tests/regression/test_faces.h"
 
 namespace dde::regression::testing {
@@ -62,19 +62,7 @@ TEST(ImageAugmentation, OcclusionsCoverPartOfTheFaceBoxOnly) {
 
 TEST(TrainingSynthesis, CopiesComeInOrderWithTheirNames) {
   const face::FaceModel& model = face::testing::testModel();
-  fitting::FittedFace face;
-  face.name = "synthetic/face_1";
-  face.imageWidth = 320, face.imageHeight = 240;
-  face.principalPoint = {159.5, 119.5};
-  face.focal = 320;
-  face.identity = Eigen::VectorXd::Zero(model.identityCount());
-  face.expression = Eigen::VectorXd::Zero(model.expressionCount());
-  face.rotation = Eigen::Quaterniond::Identity();
-  face.translation = {0, 0, 60};
-  const face::LandmarkEvaluator evaluator(model, face.identity);
-  face.bindings = evaluator.bindings(face.expression, {face.rotation, face.translation}, {face.focal, face.principalPoint});
-  face.displacement = dataset::Landmarks::Zero(68, 2);
-  face.points = evaluator.evaluate(face.expression, {face.rotation, face.translation}, {face.focal, face.principalPoint}).image.transpose();
+  const fitting::FittedFace face = fitting::testing::fittedPhoto(320, 240, 0, 0).face;
   fitting::FittedFace second = face;
   second.name = "synthetic/face_2";
   SynthesisCounts counts;

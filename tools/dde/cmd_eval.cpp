@@ -228,27 +228,21 @@ int runEval(const std::vector<std::string>& args) {
       mine.errors.push_back(std::nullopt);
       if (ddeModel) dde3d.errors.push_back(std::nullopt);
     }
-    if (dlibTrained) {
-      if (peerBox) {
-        const auto begin = Clock::now();
-        const auto predicted = dlibTrained->predict(gray, *peerBox);
-        dlibSameFaces.seconds += std::chrono::duration<double>(Clock::now() - begin).count();
-        ++dlibSameFaces.runs;
-        dlibSameFaces.errors.push_back(regression::normalisedMeanError(predicted, truth));
-      } else {
-        dlibSameFaces.errors.push_back(std::nullopt);
+    // A dlib predictor given the same box as ours (none: an undetected face).
+    auto peerOnSameBox = [&](const regression::DlibLandmarkPeer& peer, MethodResult& result) {
+      if (!peerBox) {
+        result.errors.push_back(std::nullopt);
+        return;
       }
-    }
+      const auto begin = Clock::now();
+      const auto predicted = peer.predict(gray, *peerBox);
+      result.seconds += std::chrono::duration<double>(Clock::now() - begin).count();
+      ++result.runs;
+      result.errors.push_back(regression::normalisedMeanError(predicted, truth));
+    };
+    if (dlibTrained) peerOnSameBox(*dlibTrained, dlibSameFaces);
     if (dlib) {
-      if (peerBox) {
-        const auto begin = Clock::now();
-        const auto predicted = dlib->predict(gray, *peerBox);
-        dlibSame.seconds += std::chrono::duration<double>(Clock::now() - begin).count();
-        ++dlibSame.runs;
-        dlibSame.errors.push_back(regression::normalisedMeanError(predicted, truth));
-      } else {
-        dlibSame.errors.push_back(std::nullopt);
-      }
+      peerOnSameBox(*dlib, dlibSame);
       std::vector<detection::DetectedFace> own;
       for (const cv::Rect2d& box : dlib->detect(gray)) own.push_back({box, std::nullopt, 1.0});
       if (auto ownBest = detection::bestOverlapping(own, labelBox)) {
