@@ -2,6 +2,9 @@
 
 #include "framework/binary_io.h"
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -23,6 +26,15 @@ void getDoubles(BinaryReader& in, double* values, std::size_t count, const char*
 }
 
 }  // namespace
+
+cv::Mat fittedImage(const FittedFace& face, const std::string& cacheName) {
+  cv::Mat gray = cv::imread(face.image.string(), cv::IMREAD_GRAYSCALE);
+  if (gray.empty()) throw std::runtime_error("cannot read image " + face.image.string() + " (named by " + cacheName + ")");
+  if (gray.cols != face.imageWidth || gray.rows != face.imageHeight)
+    throw std::runtime_error(face.image.string() + ": the image is not the size it was fitted at; re-run `dde fit`");
+  if (face.mirrored) cv::flip(gray, gray, 1);
+  return gray;
+}
 
 void saveFitCache(const fs::path& file, const FitCache& cache) {
   BinaryWriter payload;

@@ -29,6 +29,8 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "nodes/dataset/dataset.h"
 #include "nodes/face_model/landmarks.h"
 
@@ -68,6 +70,10 @@ struct FitCache {
 // cache's fits of the labelled point minus the fit's projection without expression, carried
 // back into model space at the point's depth (FaceModel::landmarkOffsets; contour 0-16 zero).
 Eigen::Matrix3Xd medianLandmarkOffsets(const face::FaceModel& model, const FitCache& cache);
+
+// The face's photo as it was fitted: gray, flipped when the fit is of the mirror. Throws naming
+// the photo and `cacheName` when it cannot be read or is not the size it was fitted at.
+cv::Mat fittedImage(const FittedFace& face, const std::string& cacheName);
 
 // Writes atomically (temporary file renamed into place). Throws FitCacheError on I/O failure.
 void saveFitCache(const std::filesystem::path& file, const FitCache& cache);

@@ -193,7 +193,7 @@ DdeModel DdeTrainer::train(const fitting::FitCache& fits, const std::vector<cv::
   if (config_.regressor.progress)
     std::fprintf(stderr, "[train] %zu fitted faces, %zu guess-truth pairs (%d per face), %d stages x %d %s (depth %d)\n",
                  fits.faces.size(), samples.size(), config_.pairsPerFace(), config_.regressor.stages,
-                 config_.regressor.fernsPerStage, config_.regressor.learner == WeakLearner::Tree ? "trees" : "ferns",
+                 config_.regressor.fernsPerStage, learnerName(config_.regressor.learner),
                  config_.regressor.fernDepth);
   RegressorConfig regressorConfig = config_.regressor;
   regressorConfig.stages += config_.displacementStages;

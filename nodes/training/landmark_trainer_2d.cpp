@@ -117,7 +117,7 @@ LandmarkModel2d LandmarkTrainer2d::train(const std::vector<LabelledImage>& image
   if (config_.regressor.progress)
     std::fprintf(stderr, "[train] %zu images, %zu guess-truth pairs, %d stages x %d %s (depth %d), %d feature points\n",
                  images.size(), samples.size(), config_.regressor.stages, config_.regressor.fernsPerStage,
-                 config_.regressor.learner == WeakLearner::Tree ? "trees" : "ferns", config_.regressor.fernDepth, config_.regressor.featurePoints);
+                 learnerName(config_.regressor.learner), config_.regressor.fernDepth, config_.regressor.featurePoints);
   RegressorTrainer trainer(config_.regressor, grays);
   model.regressor = trainer.train(samples, std::move(partial), checkpointWriter(model, checkpoint));
   return model;

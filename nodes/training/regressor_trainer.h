@@ -23,6 +23,7 @@
 namespace dde::regression {
 
 enum class WeakLearner { Fern, Tree };
+inline const char* learnerName(WeakLearner learner) { return learner == WeakLearner::Tree ? "trees" : "ferns"; }
 
 struct RegressorConfig {
   int stages = 10;            // first level (ESR: 10; DDE paper: 15)

@@ -34,8 +34,8 @@ std::string synthesisCountsText(const SynthesisCounts& counts) {
 }
 
 std::vector<fitting::SynthesizedFace> synthesizeCopies(const face::FaceModel& model,
-                                                       const std::vector<fitting::FittedFace>& faces,
-                                                       const std::vector<cv::Mat>& images, const SynthesisCounts& counts) {
+                                                       std::span<const fitting::FittedFace> faces,
+                                                       std::span<const cv::Mat> images, const SynthesisCounts& counts) {
   if (faces.size() != images.size()) throw std::invalid_argument("synthesizeCopies: one image per face");
   const int copies = counts.copiesPerFace();
   std::vector<fitting::SynthesizedFace> made(faces.size() * static_cast<std::size_t>(copies));

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -40,7 +41,7 @@ std::string synthesisCountsText(const SynthesisCounts& counts);
 // profiles, photometric, occluded copies, then face 1's, ...; deterministic for the seed,
 // made in parallel. Names: the face's with "#pose<k>", "#light<k>", "#occluded<k>".
 std::vector<fitting::SynthesizedFace> synthesizeCopies(const face::FaceModel& model,
-                                                       const std::vector<fitting::FittedFace>& faces,
-                                                       const std::vector<cv::Mat>& images, const SynthesisCounts& counts);
+                                                       std::span<const fitting::FittedFace> faces,
+                                                       std::span<const cv::Mat> images, const SynthesisCounts& counts);
 
 }  // namespace dde::regression

@@ -67,7 +67,9 @@ TEST(TrainingSynthesis, CopiesComeInOrderWithTheirNames) {
   second.name = "synthetic/face_2";
   SynthesisCounts counts;
   counts.profiles = 2, counts.photometric = 1, counts.occlusions = 1;
-  const auto made = synthesizeCopies(model, {face, second}, {texture(), texture()}, counts);
+  const std::vector<fitting::FittedFace> faces = {face, second};
+  const std::vector<cv::Mat> images = {texture(), texture()};
+  const auto made = synthesizeCopies(model, faces, images, counts);
   ASSERT_EQ(made.size(), 8u);
   const char* names[] = {"#pose1", "#pose2", "#light1", "#occluded1"};
   for (int n = 0; n < 8; ++n) {
@@ -76,7 +78,7 @@ TEST(TrainingSynthesis, CopiesComeInOrderWithTheirNames) {
   }
   EXPECT_EQ(made[2].face.points, face.points) << "a photometric copy keeps the landmarks";
   EXPECT_NE(made[0].face.points, face.points) << "a turned copy moves them";
-  EXPECT_THROW(synthesizeCopies(model, {face}, {}, counts), std::invalid_argument);
+  EXPECT_THROW(synthesizeCopies(model, std::span(faces).first(1), {}, counts), std::invalid_argument);
 }
 
 TEST(TrainingSynthesis, TheConfigurationsSynthesisSection) {

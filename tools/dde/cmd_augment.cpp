@@ -68,14 +68,7 @@ int runAugment(const std::vector<std::string>& args) {
 
   const auto start = std::chrono::steady_clock::now();
   std::vector<cv::Mat> images;
-  for (const auto& face : fits.faces) {
-    cv::Mat gray = cv::imread(face.image.string(), cv::IMREAD_GRAYSCALE);
-    if (gray.empty()) throw std::runtime_error("cannot read image " + face.image.string() + " (named by " + parser.get("fits") + ")");
-    if (gray.cols != face.imageWidth || gray.rows != face.imageHeight)
-      throw std::runtime_error(face.image.string() + ": the image is not the size it was fitted at; re-run `dde fit`");
-    if (face.mirrored) cv::flip(gray, gray, 1);
-    images.push_back(gray);
-  }
+  for (const auto& face : fits.faces) images.push_back(fitting::fittedImage(face, parser.get("fits")));
   std::fprintf(stderr, "[augment] %zu fitted faces x (%d turned + %d photometric + %d occluded)\n", fits.faces.size(),
                counts.profiles, counts.photometric, counts.occlusions);
   const auto made = regression::synthesizeCopies(model, fits.faces, images, counts);

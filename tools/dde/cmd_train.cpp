@@ -12,6 +12,7 @@
 #include <iostream>
 #include <random>
 #include <set>
+#include <span>
 
 #include <unistd.h>
 
@@ -104,13 +105,7 @@ std::vector<cv::Mat> fittedImages(const fitting::FitCache& fits, const std::stri
   std::vector<cv::Mat> images;
   const Progress progress("reading images", fits.faces.size(), 200);
   for (std::size_t i = 0; i < fits.faces.size(); ++i) {
-    const auto& face = fits.faces[i];
-    cv::Mat gray = cv::imread(face.image.string(), cv::IMREAD_GRAYSCALE);
-    if (gray.empty()) throw std::runtime_error("cannot read image " + face.image.string() + " (named by " + cacheName + ")");
-    if (gray.cols != face.imageWidth || gray.rows != face.imageHeight)
-      throw std::runtime_error(face.image.string() + ": the image is not the size it was fitted at; re-run `dde fit`");
-    if (face.mirrored) cv::flip(gray, gray, 1);
-    images.push_back(gray);
+    images.push_back(fitting::fittedImage(fits.faces[i], cacheName));
     progress.done(i + 1);
   }
   return images;
@@ -176,9 +171,9 @@ int trainDde(const cli::ArgParser& parser) {
                  originals * copies);
   }
   if (config.copies.copiesPerFace() > 0) {
-    const std::vector<fitting::FittedFace> photos(fits.faces.begin(), fits.faces.begin() + static_cast<std::ptrdiff_t>(fitted));
-    const std::vector<cv::Mat> photoImages(images.begin(), images.begin() + static_cast<std::ptrdiff_t>(fitted));
-    auto made = regression::synthesizeCopies(model, photos, photoImages, config.copies);
+    // Copies of the fitted photos only, not of the transferred expressions appended above.
+    auto made = regression::synthesizeCopies(model, std::span(fits.faces).first(fitted), std::span(images).first(fitted),
+                                             config.copies);
     for (auto& copy : made) {
       fits.faces.push_back(std::move(copy.face));
       images.push_back(std::move(copy.image));
