@@ -1,11 +1,11 @@
 # Training configuration of the default 2D landmark regressor (models/cpr2d.bin): a boosted
 # cascade (Cao et al. 2012) of ERT regression trees (Kazemi & Sullivan 2014) with the DDE
 # paper's triangle-indexed features (§6), trained by
-#   build/dde train --config models/cpr2d.yaml --out models/cpr2d.bin        (~6 min, 2 threads)
+#   build/dde train --config models/cpr2d.yaml --out models/cpr2d.bin        (~9 min, 2 threads)
 # on the train split of $DDE_DATA_DIR/faces (never the validation split). The choices were
 # measured side by side on the validation split (models/cpr2d.md).
 regressor:
-  stages: 10              # ERT's cascade depth
+  stages: 19              # measured 4.30% / 3.64% vs 4.40% / 3.81% for ERT's 10 (both 8-bit outputs); 20 no better
   learner: tree           # measured 4.58% / 3.85% (mean / median) vs 4.56% / 4.06% for ESR's 15 x 300 ferns
   ferns_per_stage: 500    # trees per stage (ERT: 500)
   fern_depth: 4           # tree depth (ERT: 4); 5 measured 4.44% vs 4.45%, twice the file
@@ -16,7 +16,7 @@ regressor:
   shrinkage_beta: 0       # ERT: leaves are plain means ...
   learning_rate: 0.1      # ... scaled by its nu
   basis_dimension: 50     # per-stage target basis (136 -> 50): 4.40% / 3.74% vs 4.45% / 3.84% at 25
-  output_bits: 16
+  output_bits: 8          # twice the stages in the same bytes (models/ stays under 25 MB)
   seed: 1
   threads: 2
 training:

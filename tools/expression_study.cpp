@@ -5,12 +5,16 @@
 //        smile, close their eyes or raise their brows (chosen by their labelled landmarks): the
 //        landmark measure, the fitted e of the shapes that should explain it, and how much of
 //        the landmarks' motion the displacements D carry instead of e, per sparsity prior w_s
+//   build/expression_study photos ... --identity-prior S   the same with the fits' identity prior × S
+//   build/expression_study fits CACHE   per expression weight, its median, mean and 75th percentile
+//        over a fit cache's faces (what the regressor is trained to reproduce)
 //   build/expression_study clip VIDEO OUT.csv [--model FILE] [--reg W] [--tm W] [--reg-e W] [--tm-e W]
 //        [--sparsity W] [--noise F]
 //        the tracker's DDE loop (mean
 //        identity, no adaptation) on a clip: per frame the landmark measures, the regressed e
 //        (before post-processing), the post-processed e and the displacements at the mouth
 //        corners and eyelids; tools/expression_study.py joins it with MediaPipe's reference.
+#include <algorithm>
 #include <cstdio>
 #include <functional>
 #include <numeric>
@@ -27,6 +31,7 @@
 #include "nodes/dataset/dataset.h"
 #include "nodes/detection/face_detector.h"
 #include "nodes/face_model/face_model.h"
+#include "nodes/fitting/fit_cache.h"
 #include "nodes/face_model/landmark_expressions.h"
 #include "nodes/fitting/fitting.h"
 #include "nodes/postprocess/postprocessor.h"
@@ -62,7 +67,7 @@ struct Group {
   std::vector<int> landmarks;       // where its motion shows
 };
 
-int run_photos(const std::vector<double>& sparsities) {
+int run_photos(const std::vector<double>& sparsities, double identityPrior) {
   const face::FaceModel model = face::FaceModel::load(face::defaultModelPath());
   const auto load = dataset::loadFolder(dataDir() / "faces");
   const auto train = dataset::select(load.faces, dataset::Split::Train);
@@ -115,6 +120,7 @@ int run_photos(const std::vector<double>& sparsities) {
     for (double w : sparsities) {
       fitting::FitOptions options;
       options.expressionSparsity = w;
+      options.identityPriorScale = identityPrior;
       const fitting::Fitter fitter(model, options);
       std::vector<double> weights(group.shapes.size(), 0.0);
       Eigen::VectorXd meanE = Eigen::VectorXd::Zero(face::kExpressionCount);
@@ -212,15 +218,40 @@ int run_clip(const std::string& video, const std::string& out, const std::string
 
 }  // namespace
 
+// Per expression weight, its distribution over a fit cache's faces: the regressor learns their
+// conditional mean, so a weight whose mean lies far above its median comes out on calm faces.
+int run_fits(const std::string& file) {
+  const auto cache = fitting::loadFitCache(file);
+  const face::FaceModel model = face::FaceModel::load(face::defaultModelPath());
+  if (cache.faces.empty() || cache.expressionCount != model.expressionCount())
+    throw std::runtime_error(file + ": expected fitted faces with the face model's " +
+                             std::to_string(model.expressionCount()) + " expression weights");
+  std::printf("%zu fitted faces: per expression weight, median / mean / 75th percentile\n", cache.faces.size());
+  for (int j = 0; j < cache.expressionCount; ++j) {
+    std::vector<double> v;
+    for (const auto& f : cache.faces) v.push_back(f.expression[j]);
+    std::sort(v.begin(), v.end());
+    const double mean = std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+    if (v.back() <= 0) continue;  // held at 0 in every fit
+    std::printf("  %-18s %.3f / %.3f / %.3f\n", model.expressionNames()[j].c_str(), v[v.size() / 2], mean, v[3 * v.size() / 4]);
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   try {
     const std::vector<std::string> args(argv + 1, argv + argc);
+    if (args.size() == 2 && args[0] == "fits") return run_fits(args[1]);
     if (!args.empty() && args[0] == "photos") {
       std::vector<double> sparsities;
-      for (std::size_t i = 1; i + 1 < args.size(); i += 2)
+      double identityPrior = 1;
+      for (std::size_t i = 1; i + 1 < args.size(); i += 2) {
         if (args[i] == "--sparsity") sparsities.push_back(std::stod(args[i + 1]));
+        else if (args[i] == "--identity-prior") identityPrior = std::stod(args[i + 1]);
+        else throw std::runtime_error("unknown option " + args[i]);
+      }
       if (sparsities.empty()) sparsities = {100, 10, 1};
-      return run_photos(sparsities);
+      return run_photos(sparsities, identityPrior);
     }
     if (args.size() >= 3 && args[0] == "clip") {
       std::string model = "models/dde.bin";
@@ -238,7 +269,7 @@ int main(int argc, char** argv) {
       }
       return run_clip(args[1], args[2], model, options);
     }
-    std::cerr << "usage: expression_study photos [--sparsity W ...] | clip VIDEO OUT.csv [--model FILE] [--reg W] "
+    std::cerr << "usage: expression_study photos [--sparsity W ...] [--identity-prior S] | fits CACHE | clip VIDEO OUT.csv [--model FILE] [--reg W] "
                  "[--tm W] [--reg-e W] [--tm-e W] [--sparsity W] [--noise F]\n";
     return 2;
   } catch (const std::exception& error) {

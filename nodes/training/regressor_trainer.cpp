@@ -192,12 +192,31 @@ Stage RegressorTrainer::trainStage(int stageIndex, std::vector<TrainingSample>& 
   return stage;
 }
 
-// A bin's output from the sum and count of its samples' residuals (ν, β: RegressorConfig).
-void RegressorTrainer::setOutputs(Eigen::Ref<RowMatrix> outputs, const Eigen::MatrixXd& sums,
-                                  const std::vector<int>& counts) const {
-  for (Eigen::Index b = 0; b < outputs.rows(); ++b)
-    if (counts[b] > 0)
-      outputs.row(b) = (config_.learningRate * sums.row(b) / (counts[b] + config_.shrinkageBeta)).cast<float>();
+// A bin's output from its samples' residuals: ν × their mean, shrunk by β (ESR), or ν × their
+// median with the same shrinkage (config_.medianLeaves).
+void RegressorTrainer::setOutputs(Eigen::Ref<RowMatrix> outputs, const RowMatrix& Yc, const std::vector<int>& binOf) const {
+  const Eigen::Index bins = outputs.rows(), R = Yc.cols();
+  std::vector<std::vector<Eigen::Index>> members(static_cast<std::size_t>(bins));
+  for (Eigen::Index i = 0; i < Yc.rows(); ++i) members[static_cast<std::size_t>(binOf[i])].push_back(i);
+  tbb::parallel_for(Eigen::Index{0}, bins, [&](Eigen::Index b) {
+    const auto& in = members[static_cast<std::size_t>(b)];
+    if (in.empty()) return;
+    const double n = static_cast<double>(in.size());
+    if (!config_.medianLeaves) {
+      Eigen::RowVectorXd sum = Eigen::RowVectorXd::Zero(R);
+      for (Eigen::Index i : in) sum += Yc.row(i).cast<double>();
+      outputs.row(b) = (config_.learningRate * sum / (n + config_.shrinkageBeta)).cast<float>();
+      return;
+    }
+    const double scale = config_.learningRate * n / (n + config_.shrinkageBeta);
+    std::vector<float> values(in.size());
+    const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+    for (Eigen::Index r = 0; r < R; ++r) {
+      for (std::size_t k = 0; k < in.size(); ++k) values[k] = Yc(in[k], r);
+      std::nth_element(values.begin(), middle, values.end());
+      outputs(b, r) = static_cast<float>(scale * *middle);
+    }
+  });
   quantiseFernOutputs(outputs, config_.coding);
 }
 
@@ -277,15 +296,9 @@ void RegressorTrainer::fitFerns(Stage& stage, const RowMatrix& X, RowMatrix& Yc,
       fern.tests[d] = {static_cast<std::uint16_t>(bestM), static_cast<std::uint16_t>(bestN), difference[k]};
     }
 
-    Eigen::MatrixXd sums = Eigen::MatrixXd::Zero(bins, R);
-    std::vector<int> counts(bins, 0);
-    for (Eigen::Index i = 0; i < N; ++i) {
-      binOf[i] = fern.bin(X.row(i).data());
-      sums.row(binOf[i]) += Yc.row(i).cast<double>();
-      ++counts[binOf[i]];
-    }
+    for (Eigen::Index i = 0; i < N; ++i) binOf[i] = fern.bin(X.row(i).data());
     auto outputs = stage.outputs.middleRows(static_cast<Eigen::Index>(f) * bins, bins);
-    setOutputs(outputs, sums, counts);
+    setOutputs(outputs, Yc, binOf);
     for (Eigen::Index i = 0; i < N; ++i) Yc.row(i) -= outputs.row(binOf[i]);
     progress(f, Yc);
   }
@@ -383,14 +396,8 @@ void RegressorTrainer::fitTrees(Stage& stage, const AnchorPoints& unitMean, cons
       }
     }
     // Leaves: nodeOf is now the leaf index, the same as RegressionTree::bin gives.
-    Eigen::MatrixXd sums = Eigen::MatrixXd::Zero(bins, R);
-    std::vector<int> counts(bins, 0);
-    for (Eigen::Index i = 0; i < N; ++i) {
-      sums.row(nodeOf[i]) += Yc.row(i).cast<double>();
-      ++counts[nodeOf[i]];
-    }
     auto outputs = stage.outputs.middleRows(static_cast<Eigen::Index>(t) * bins, bins);
-    setOutputs(outputs, sums, counts);
+    setOutputs(outputs, Yc, nodeOf);
     for (Eigen::Index i = 0; i < N; ++i) Yc.row(i) -= outputs.row(nodeOf[i]);
     progress(t, Yc);
   }

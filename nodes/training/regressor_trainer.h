@@ -37,6 +37,11 @@ struct RegressorConfig {
   int featurePoints = 400;    // P per stage (both papers: 400)
   double featureSigma = 0.25; // Gaussian on the unit square of the mean shape
   double shrinkageBeta = 1000;  // ESR's β: bin output = ν·(sum of its residuals)/(|bin| + β) (ERT: 0)
+  // Bin outputs from the median of the bin's residuals (per target-basis coordinate, times
+  // ν·|bin|/(|bin| + β)) instead of their mean: boosting on the absolute error (Friedman's
+  // LAD-TreeBoost). Where a bin's faces' targets are 0 for most and large for a few (the
+  // sparse fitted expressions), the mean comes out on all of them; the median does not.
+  bool medianLeaves = false;
   int basisDimension = 0;     // per-stage target basis size; 0 = the full target space
   OutputCoding coding = OutputCoding::Int16;
   std::uint64_t seed = 1;
@@ -81,9 +86,10 @@ class RegressorTrainer {
   static double residual(const std::vector<TrainingSample>& samples);
 
  private:
+  // A weak learner's bin outputs from the residuals Yc of the samples in each bin (binOf).
+  void setOutputs(Eigen::Ref<RowMatrix> outputs, const RowMatrix& Yc, const std::vector<int>& binOf) const;
   // One stage's weak learners, fitted to the residuals Yc (basis coefficients) of the samples
   // whose intensities are X; each learner's outputs are subtracted from Yc.
-  void setOutputs(Eigen::Ref<RowMatrix> outputs, const Eigen::MatrixXd& sums, const std::vector<int>& counts) const;
   void fitFerns(Stage& stage, const RowMatrix& X, RowMatrix& Yc, std::mt19937_64& rng, const Progress& progress) const;
   void fitTrees(Stage& stage, const AnchorPoints& unitMean, const RowMatrix& X, RowMatrix& Yc, std::mt19937_64& rng,
                 const Progress& progress) const;

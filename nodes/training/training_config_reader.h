@@ -27,6 +27,7 @@ inline std::string regressorSettingsText(const RegressorConfig& r) {
   // Settings added later enter only away from their defaults, so older fingerprints stay valid.
   if (r.learner == WeakLearner::Tree) text << " tree " << r.treeSplits << ' ' << r.pairPrior;
   if (r.learningRate != 1.0) text << " nu " << r.learningRate;
+  if (r.medianLeaves) text << " median";
   return text.str();
 }
 
@@ -94,7 +95,7 @@ class TrainingConfigReader {
   // The `regressor:` section (stages, weak learners, features, shrinkage, storage, seed, threads).
   void readRegressor(const YAML::Node& section, RegressorConfig& r) const {
     onlyKeys(section, "regressor", {"stages", "learner", "ferns_per_stage", "fern_depth", "tree_splits", "pair_prior",
-                                    "feature_points", "feature_sigma", "shrinkage_beta", "learning_rate",
+                                    "feature_points", "feature_sigma", "shrinkage_beta", "learning_rate", "leaves",
                                     "basis_dimension", "output_bits", "seed", "threads"});
     read(section, "regressor", "stages", r.stages, 1, 100);
     if (section && section["learner"]) {
@@ -106,6 +107,16 @@ class TrainingConfigReader {
       if (learner == "fern") r.learner = WeakLearner::Fern;
       else if (learner == "tree") r.learner = WeakLearner::Tree;
       else fail("regressor.learner", "expected fern or tree");
+    }
+    if (section && section["leaves"]) {
+      std::string leaves;
+      try {
+        leaves = section["leaves"].as<std::string>();
+      } catch (const YAML::Exception&) {
+      }
+      if (leaves == "mean") r.medianLeaves = false;
+      else if (leaves == "median") r.medianLeaves = true;
+      else fail("regressor.leaves", "expected mean or median");
     }
     read(section, "regressor", "tree_splits", r.treeSplits, 1, 1000);
     read(section, "regressor", "pair_prior", r.pairPrior, 0, 100);

@@ -68,17 +68,24 @@ TEST(TrainingConfig, FingerprintIgnoresThreadsAndStageCountButNotTheSeed) {
   LandmarkTrainingConfig slower;
   slower.regressor.learningRate = 0.1;
   EXPECT_NE(a.fingerprint(), slower.fingerprint());
+  LandmarkTrainingConfig median;
+  median.regressor.medianLeaves = true;
+  EXPECT_NE(a.fingerprint(), median.fingerprint());
 }
 
 TEST(TrainingConfig, ReadsTheWeakLearnerSettings) {
   const auto file = temporaryPath("trees.yaml");
   std::filesystem::create_directories(file.parent_path());
-  std::ofstream(file) << "regressor:\n  learner: tree\n  tree_splits: 7\n  pair_prior: 0.2\n  learning_rate: 0.1\n";
+  std::ofstream(file) << "regressor:\n  learner: tree\n  tree_splits: 7\n  pair_prior: 0.2\n  learning_rate: 0.1\n  leaves: median\n";
   const auto config = loadLandmarkTrainingConfig(file);
   EXPECT_EQ(config.regressor.learner, WeakLearner::Tree);
   EXPECT_EQ(config.regressor.treeSplits, 7);
   EXPECT_DOUBLE_EQ(config.regressor.pairPrior, 0.2);
   EXPECT_DOUBLE_EQ(config.regressor.learningRate, 0.1);
+  EXPECT_TRUE(config.regressor.medianLeaves);
+  std::ofstream(file) << "regressor:\n  leaves: middle\n";
+  EXPECT_THROW(loadLandmarkTrainingConfig(file), std::runtime_error);
+  EXPECT_FALSE(loadLandmarkTrainingConfig(std::filesystem::path(DDE_SOURCE_DIR) / "models/cpr2d.yaml").regressor.medianLeaves);
   EXPECT_EQ(loadLandmarkTrainingConfig(std::filesystem::path(DDE_SOURCE_DIR) / "models/cpr2d_tiny.yaml").regressor.learner,
             WeakLearner::Fern);
 }

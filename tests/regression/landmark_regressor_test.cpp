@@ -11,6 +11,7 @@
 
 #include "framework/paths.h"
 #include "nodes/training/landmark_metrics.h"
+#include "nodes/training/regressor_trainer.h"
 #include "tests/regression/test_faces.h"
 
 namespace dde::regression::testing {
@@ -195,6 +196,34 @@ TEST(RegressionTree, ReachesItsLeavesBreadthFirst) {
   EXPECT_EQ(tree.bin(leftRight, 2), 1);
   EXPECT_EQ(tree.bin(rightLeft, 2), 2);
   EXPECT_EQ(tree.bin(rightRight, 2), 3);
+}
+
+// The same four anchors for every estimate: the features read the same pixels of every image.
+class FixedSquare : public ShapePlacement {
+ public:
+  AnchorPoints anchors(const Eigen::VectorXd&) const override {
+    AnchorPoints square(4, 2);
+    square << 10, 10, 50, 10, 50, 50, 10, 50;
+    return square;
+  }
+};
+
+// On a blank image every sample falls in the same bin. One in five of them has a target of 1,
+// the rest 0: a mean leaf moves them all by 0.2, a median leaf leaves them where they are.
+TEST(RegressorTrainer, MedianLeavesIgnoreAMinorityOfLargeTargets) {
+  for (const bool median : {false, true}) {
+    RegressorConfig config;
+    config.stages = 1, config.fernsPerStage = 1, config.fernDepth = 2, config.featurePoints = 8;
+    config.shrinkageBeta = 0, config.progress = false, config.threads = 1;
+    config.medianLeaves = median;
+    const std::vector<cv::Mat> images = {cv::Mat(64, 64, CV_8UC1, cv::Scalar(128))};
+    const auto placement = std::make_shared<FixedSquare>();
+    std::vector<TrainingSample> samples;
+    for (int i = 0; i < 50; ++i)
+      samples.push_back({0, Eigen::VectorXd::Zero(1), Eigen::VectorXd::Constant(1, i % 5 == 0 ? 1.0 : 0.0), placement});
+    RegressorTrainer(config, images).train(samples);
+    for (const auto& sample : samples) EXPECT_NEAR(sample.estimate[0], median ? 0.0 : 0.2, 1e-3) << (median ? "median" : "mean");
+  }
 }
 
 TEST(LandmarkRegressor, RejectsUnusableTrainingInput) {
