@@ -26,7 +26,7 @@ training:
   max_images: 0           # all of the train split
   calibrate_detector: true
 # synthesis:              # turned, photometric and occluded copies (dde augment shows them):
-#   profiles: 1           #   one of each measured 4.80% / 4.05%, worse than without (models/cpr2d.md)
+#   profiles: 1           #   one of each: 4.80% / 4.05% at 10 stages; profiles alone at 19: 4.81% / 4.07% (models/cpr2d.md)
 #   photometric: 1
 #   occlusions: 1
 runtime:
