@@ -31,8 +31,8 @@
 #include "nodes/dataset/dataset.h"
 #include "nodes/detection/face_detector.h"
 #include "nodes/face_model/face_model.h"
-#include "nodes/fitting/fit_cache.h"
 #include "nodes/face_model/landmark_expressions.h"
+#include "nodes/fitting/fit_cache.h"
 #include "nodes/fitting/fitting.h"
 #include "nodes/postprocess/postprocessor.h"
 #include "nodes/regression/dde_regressor.h"
@@ -231,8 +231,8 @@ int run_fits(const std::string& file) {
     std::vector<double> v;
     for (const auto& f : cache.faces) v.push_back(f.expression[j]);
     std::sort(v.begin(), v.end());
-    const double mean = std::accumulate(v.begin(), v.end(), 0.0) / v.size();
     if (v.back() <= 0) continue;  // held at 0 in every fit
+    const double mean = std::accumulate(v.begin(), v.end(), 0.0) / v.size();
     std::printf("  %-18s %.3f / %.3f / %.3f\n", model.expressionNames()[j].c_str(), v[v.size() / 2], mean, v[3 * v.size() / 4]);
   }
   return 0;

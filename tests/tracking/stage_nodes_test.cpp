@@ -28,16 +28,16 @@ using dde::testing::NodeRunner;
 constexpr int kWidth = 400, kHeight = 300;
 
 // The first validation face of the data folder, or null without one.
-const dataset::LabelledFace* photo() {
-  static const std::optional<dataset::LabelledFace> face = []() -> std::optional<dataset::LabelledFace> {
-    if (!fs::exists(dataDir() / "faces")) return std::nullopt;
-    const auto validation =
-        dataset::select(dataset::loadFolder(dataDir() / "faces").faces, dataset::Split::Validation);
-    if (validation.empty()) return std::nullopt;
-    return validation.front();
+// The validation split's labelled faces, read once (empty without the data folder).
+const std::vector<dataset::LabelledFace>& validationFaces() {
+  static const std::vector<dataset::LabelledFace> faces = [] {
+    if (!fs::exists(dataDir() / "faces")) return std::vector<dataset::LabelledFace>{};
+    return dataset::select(dataset::loadFolder(dataDir() / "faces").faces, dataset::Split::Validation);
   }();
-  return face ? &*face : nullptr;
+  return faces;
 }
+
+const dataset::LabelledFace* photo() { return validationFaces().empty() ? nullptr : &validationFaces().front(); }
 
 capture::VideoFrame photoFrame(std::int64_t index) { return {cv::imread(photo()->image.string()), index, 0.04 * index}; }
 
@@ -91,16 +91,19 @@ FaceTracks asChecked(FaceTracks tracks) {
   return tracks;
 }
 
-// The photo's face started from its landmark box and regressed once (TrackStart, DdeRegression).
-FaceTracks regressedPhoto() {
+// A labelled face started from its landmark box and regressed once (TrackStart, DdeRegression).
+FaceTracks regressedFace(const dataset::LabelledFace& face) {
   NodeRunner start("TrackStart");
-  start.push("FRAME", photoFrame(0), 0).push("FACES", boxes({regression::boundingBox(photo()->points)}), 0);
+  start.push("FRAME", capture::VideoFrame{cv::imread(face.image.string()), 0, 0.0}, 0)
+      .push("FACES", boxes({regression::boundingBox(face.points)}), 0);
   start.run();
   NodeRunner regress("DdeRegression");
   regress.push("TRACKS", start.values<FaceTracks>("TRACKS").front(), 0);
   regress.run();
   return regress.values<FaceTracks>("TRACKS").front();
 }
+
+FaceTracks regressedPhoto() { return regressedFace(*photo()); }
 
 #define REQUIRE_PHOTO() \
   if (!photo()) GTEST_SKIP() << "no labelled faces under " << dataDir()
@@ -192,19 +195,10 @@ TEST(DdeRegression, RegressesThePhotosLandmarksFromTheStart) {
   // Over the first 10 validation photos (one photo alone swings with the 2D start: 0.09 with
   // the ferns model, 0.13 with the trees, whose other nine are better), the median error:
   // measured 0.075 (ferns) and 0.069 (trees) of the eye distance.
-  const auto validation = dataset::select(dataset::loadFolder(dataDir() / "faces").faces, dataset::Split::Validation);
+  const auto& validation = validationFaces();
   std::vector<double> errors;
-  for (std::size_t i = 0; i < std::min<std::size_t>(10, validation.size()); ++i) {
-    const auto& face = validation[i];
-    NodeRunner start("TrackStart");
-    start.push("FRAME", capture::VideoFrame{cv::imread(face.image.string()), 0, 0.0}, 0)
-        .push("FACES", boxes({regression::boundingBox(face.points)}), 0);
-    start.run();
-    NodeRunner regress("DdeRegression");
-    regress.push("TRACKS", start.values<FaceTracks>("TRACKS").front(), 0);
-    regress.run();
-    errors.push_back(meanError(regress.values<FaceTracks>("TRACKS").front().faces.front().landmarks, face.points));
-  }
+  for (std::size_t i = 0; i < std::min<std::size_t>(10, validation.size()); ++i)
+    errors.push_back(meanError(regressedFace(validation[i]).faces.front().landmarks, validation[i].points));
   std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
   EXPECT_LT(errors[errors.size() / 2], 0.08);
 }
@@ -327,4 +321,3 @@ TEST(FrameSelection, ChoosesANewUsersFirstFramesThenOnlyNewOnes) {
 
 }  // namespace
 }  // namespace dde::tracking
-
