@@ -25,7 +25,7 @@ TEST(TrainingConfig, ReadsTheShippedConfigurations) {
   const auto full = loadLandmarkTrainingConfig(std::filesystem::path(DDE_SOURCE_DIR) / "models/cpr2d.yaml");
   EXPECT_EQ(full.regressor.learner, WeakLearner::Tree);  // ERT's trees, depth 4, ν 0.1, no β
   EXPECT_EQ(full.regressor.fernDepth, 4);
-  EXPECT_EQ(full.regressor.featurePoints, 400);
+  EXPECT_EQ(full.regressor.featurePoints, 600);  // more than both papers' 400 (models/cpr2d.md)
   EXPECT_EQ(full.regressor.shrinkageBeta, 0);
   EXPECT_DOUBLE_EQ(full.regressor.learningRate, 0.1);
   EXPECT_TRUE(full.mirror);
