@@ -196,27 +196,33 @@ Stage RegressorTrainer::trainStage(int stageIndex, std::vector<TrainingSample>& 
 // median with the same shrinkage (config_.medianLeaves).
 void RegressorTrainer::setOutputs(Eigen::Ref<RowMatrix> outputs, const RowMatrix& Yc, const std::vector<int>& binOf) const {
   const Eigen::Index bins = outputs.rows(), R = Yc.cols();
-  std::vector<std::vector<Eigen::Index>> members(static_cast<std::size_t>(bins));
-  for (Eigen::Index i = 0; i < Yc.rows(); ++i) members[static_cast<std::size_t>(binOf[i])].push_back(i);
-  tbb::parallel_for(Eigen::Index{0}, bins, [&](Eigen::Index b) {
-    const auto& in = members[static_cast<std::size_t>(b)];
-    if (in.empty()) return;
-    const double n = static_cast<double>(in.size());
-    if (!config_.medianLeaves) {
-      Eigen::RowVectorXd sum = Eigen::RowVectorXd::Zero(R);
-      for (Eigen::Index i : in) sum += Yc.row(i).cast<double>();
-      outputs.row(b) = (config_.learningRate * sum / (n + config_.shrinkageBeta)).cast<float>();
-      return;
+  if (!config_.medianLeaves) {  // one pass over the samples
+    Eigen::MatrixXd sums = Eigen::MatrixXd::Zero(bins, R);
+    std::vector<int> counts(static_cast<std::size_t>(bins), 0);
+    for (Eigen::Index i = 0; i < Yc.rows(); ++i) {
+      sums.row(binOf[i]) += Yc.row(i).cast<double>();
+      ++counts[static_cast<std::size_t>(binOf[i])];
     }
-    const double scale = config_.learningRate * n / (n + config_.shrinkageBeta);
-    std::vector<float> values(in.size());
-    const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-    for (Eigen::Index r = 0; r < R; ++r) {
-      for (std::size_t k = 0; k < in.size(); ++k) values[k] = Yc(in[k], r);
-      std::nth_element(values.begin(), middle, values.end());
-      outputs(b, r) = static_cast<float>(scale * *middle);
-    }
-  });
+    for (Eigen::Index b = 0; b < bins; ++b)
+      if (counts[b] > 0)
+        outputs.row(b) = (config_.learningRate * sums.row(b) / (counts[b] + config_.shrinkageBeta)).cast<float>();
+  } else {
+    std::vector<std::vector<Eigen::Index>> members(static_cast<std::size_t>(bins));
+    for (Eigen::Index i = 0; i < Yc.rows(); ++i) members[static_cast<std::size_t>(binOf[i])].push_back(i);
+    tbb::parallel_for(Eigen::Index{0}, bins, [&](Eigen::Index b) {
+      const auto& in = members[static_cast<std::size_t>(b)];
+      if (in.empty()) return;
+      const double n = static_cast<double>(in.size());
+      const double scale = config_.learningRate * n / (n + config_.shrinkageBeta);
+      std::vector<float> values(in.size());
+      const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+      for (Eigen::Index r = 0; r < R; ++r) {
+        for (std::size_t k = 0; k < in.size(); ++k) values[k] = Yc(in[k], r);
+        std::nth_element(values.begin(), middle, values.end());
+        outputs(b, r) = static_cast<float>(scale * *middle);
+      }
+    });
+  }
   quantiseFernOutputs(outputs, config_.coding);
 }
 

@@ -92,32 +92,30 @@ class TrainingConfigReader {
       }
   }
 
+  // A setting that names one of two choices: true for the second, false for the first, `value`
+  // as it was when the key is absent.
+  void readChoice(const YAML::Node& section, const std::string& sectionName, const std::string& key,
+                  const std::string& first, const std::string& second, bool& value) const {
+    if (!section || !section[key]) return;
+    std::string word;
+    try {
+      word = section[key].as<std::string>();
+    } catch (const YAML::Exception&) {
+    }
+    if (word != first && word != second) fail(sectionName + "." + key, "expected " + first + " or " + second);
+    value = word == second;
+  }
+
   // The `regressor:` section (stages, weak learners, features, shrinkage, storage, seed, threads).
   void readRegressor(const YAML::Node& section, RegressorConfig& r) const {
     onlyKeys(section, "regressor", {"stages", "learner", "ferns_per_stage", "fern_depth", "tree_splits", "pair_prior",
                                     "feature_points", "feature_sigma", "shrinkage_beta", "learning_rate", "leaves",
                                     "basis_dimension", "output_bits", "seed", "threads"});
     read(section, "regressor", "stages", r.stages, 1, 100);
-    if (section && section["learner"]) {
-      std::string learner;
-      try {
-        learner = section["learner"].as<std::string>();
-      } catch (const YAML::Exception&) {
-      }
-      if (learner == "fern") r.learner = WeakLearner::Fern;
-      else if (learner == "tree") r.learner = WeakLearner::Tree;
-      else fail("regressor.learner", "expected fern or tree");
-    }
-    if (section && section["leaves"]) {
-      std::string leaves;
-      try {
-        leaves = section["leaves"].as<std::string>();
-      } catch (const YAML::Exception&) {
-      }
-      if (leaves == "mean") r.medianLeaves = false;
-      else if (leaves == "median") r.medianLeaves = true;
-      else fail("regressor.leaves", "expected mean or median");
-    }
+    bool trees = r.learner == WeakLearner::Tree;
+    readChoice(section, "regressor", "learner", "fern", "tree", trees);
+    r.learner = trees ? WeakLearner::Tree : WeakLearner::Fern;
+    readChoice(section, "regressor", "leaves", "mean", "median", r.medianLeaves);
     read(section, "regressor", "tree_splits", r.treeSplits, 1, 1000);
     read(section, "regressor", "pair_prior", r.pairPrior, 0, 100);
     read(section, "regressor", "learning_rate", r.learningRate, 1e-4, 1);

@@ -39,7 +39,10 @@ const std::vector<dataset::LabelledFace>& validationFaces() {
 
 const dataset::LabelledFace* photo() { return validationFaces().empty() ? nullptr : &validationFaces().front(); }
 
-capture::VideoFrame photoFrame(std::int64_t index) { return {cv::imread(photo()->image.string()), index, 0.04 * index}; }
+capture::VideoFrame faceFrame(const dataset::LabelledFace& face, std::int64_t index) {
+  return {cv::imread(face.image.string()), index, 0.04 * index};
+}
+capture::VideoFrame photoFrame(std::int64_t index) { return faceFrame(*photo(), index); }
 
 double meanError(const Landmarks2d& found, const dataset::Landmarks& truth) {
   return (found - truth).rowwise().norm().mean() / dataset::interOcularDistance(truth);
@@ -94,8 +97,7 @@ FaceTracks asChecked(FaceTracks tracks) {
 // A labelled face started from its landmark box and regressed once (TrackStart, DdeRegression).
 FaceTracks regressedFace(const dataset::LabelledFace& face) {
   NodeRunner start("TrackStart");
-  start.push("FRAME", capture::VideoFrame{cv::imread(face.image.string()), 0, 0.0}, 0)
-      .push("FACES", boxes({regression::boundingBox(face.points)}), 0);
+  start.push("FRAME", faceFrame(face, 0), 0).push("FACES", boxes({regression::boundingBox(face.points)}), 0);
   start.run();
   NodeRunner regress("DdeRegression");
   regress.push("TRACKS", start.values<FaceTracks>("TRACKS").front(), 0);
