@@ -4,6 +4,8 @@
 // a clear error on a full disk).
 #include <gtest/gtest.h>
 #include <lo/lo.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 
 #include <chrono>
 #include <cstring>
@@ -41,8 +43,8 @@ tracking::FaceTrack sampleFace(int id, double jawOpen) {
   face.blendshapes[arkitIndex("mouthLeft")] = 0.125;
   face.confidence = 0.875;
   // Both eyes look to the subject's left and up; the left eye a little further.
-  face.leftEye = {true, {330, 200}, 0.25, 0.125};
-  face.rightEye = {true, {290, 201}, 0.1875, 0.125};
+  face.leftEye = {true, {330, 200}, 0.25, 0.125, {}};
+  face.rightEye = {true, {290, 201}, 0.1875, 0.125, {}};
   return face;
 }
 
@@ -65,15 +67,23 @@ struct Received {
 };
 
 // A real OSC server on a free loopback port; collects every message, bundles unpacked.
+// The kernel picks the port ("0"): liblo's own pick (no port) draws from an unseeded rand(),
+// so every test process would get the same port, and parallel tests would hear each other.
 class OscReceiver {
  public:
   OscReceiver() {
-    server_ = lo_server_new_with_proto(nullptr, LO_UDP, nullptr);
+    server_ = lo_server_new_with_proto("0", LO_UDP, nullptr);
     if (!server_) throw std::runtime_error("cannot open an OSC server");
     lo_server_add_method(server_, nullptr, nullptr, &OscReceiver::onMessage, this);
+    sockaddr_storage address{};
+    socklen_t length = sizeof address;
+    if (getsockname(lo_server_get_socket_fd(server_), reinterpret_cast<sockaddr*>(&address), &length) != 0)
+      throw std::runtime_error("cannot read the OSC server's port");
+    port_ = ntohs(address.ss_family == AF_INET6 ? reinterpret_cast<sockaddr_in6*>(&address)->sin6_port
+                                                : reinterpret_cast<sockaddr_in*>(&address)->sin_port);
   }
   ~OscReceiver() { lo_server_free(server_); }
-  int port() const { return lo_server_get_port(server_); }
+  int port() const { return port_; }
   // Receives until nothing arrives for 200 ms.
   const std::vector<Received>& drain() {
     while (lo_server_recv_noblock(server_, 200) > 0) {}
@@ -97,6 +107,7 @@ class OscReceiver {
     return 0;
   }
   lo_server server_ = nullptr;
+  int port_ = 0;
   std::vector<Received> messages_;
 };
 
@@ -308,15 +319,15 @@ TEST(LiveLinkCsv, HeadAnglesFollowTheDocumentedSigns) {
 TEST(LiveLinkCsv, EyeAnglesAreTheEyeRotationInTheHeadsConvention) {
   // The eye columns decompose face::eyeRotation like the head columns decompose the head.
   for (const auto& [yaw, pitch] : {std::pair{0.3, 0.0}, {-0.3, 0.0}, {0.0, 0.3}, {0.2, -0.15}}) {
-    const tracking::EyeGaze eye{true, {0, 0}, yaw, pitch};
+    const tracking::EyeGaze eye{true, {0, 0}, yaw, pitch, {}};
     const auto ypr = eyeYawPitchRoll(eye);
     const auto asHead = headYawPitchRoll(Eigen::Quaterniond(face::eyeRotation(yaw, pitch)));
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(ypr[k], asHead[k], 1e-12) << yaw << " " << pitch << " " << k;
   }
   // Looking to the subject's left (gaze yaw > 0) is a negative yaw, like a head turned left.
-  EXPECT_LT(eyeYawPitchRoll({true, {0, 0}, 0.3, 0})[0], 0);
+  EXPECT_LT(eyeYawPitchRoll({true, {0, 0}, 0.3, 0, {}})[0], 0);
   // No pupil: zeros.
-  EXPECT_EQ(eyeYawPitchRoll({false, {0, 0}, 0.3, 0.2}), (std::array<double, 3>{0, 0, 0}));
+  EXPECT_EQ(eyeYawPitchRoll({false, {0, 0}, 0.3, 0.2, {}}), (std::array<double, 3>{0, 0, 0}));
 }
 
 TEST(CsvRecorder, WritesOneRowPerTrackedFrameThatParsesBack) {
