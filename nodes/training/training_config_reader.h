@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
@@ -92,18 +93,20 @@ class TrainingConfigReader {
       }
   }
 
-  // A setting that names one of two choices: true for the second, false for the first, `value`
-  // as it was when the key is absent.
+  // A setting that names one of two choices: `value` becomes the named one's, and stays as it
+  // was when the key is absent.
+  template <class T>
   void readChoice(const YAML::Node& section, const std::string& sectionName, const std::string& key,
-                  const std::string& first, const std::string& second, bool& value) const {
+                  const std::pair<std::string, T>& first, const std::pair<std::string, T>& second, T& value) const {
     if (!section || !section[key]) return;
     std::string word;
     try {
       word = section[key].as<std::string>();
     } catch (const YAML::Exception&) {
     }
-    if (word != first && word != second) fail(sectionName + "." + key, "expected " + first + " or " + second);
-    value = word == second;
+    if (word == first.first) value = first.second;
+    else if (word == second.first) value = second.second;
+    else fail(sectionName + "." + key, "expected " + first.first + " or " + second.first);
   }
 
   // The `regressor:` section (stages, weak learners, features, shrinkage, storage, seed, threads).
@@ -112,10 +115,10 @@ class TrainingConfigReader {
                                     "feature_points", "feature_sigma", "shrinkage_beta", "learning_rate", "leaves",
                                     "basis_dimension", "output_bits", "seed", "threads"});
     read(section, "regressor", "stages", r.stages, 1, 100);
-    bool trees = r.learner == WeakLearner::Tree;
-    readChoice(section, "regressor", "learner", "fern", "tree", trees);
-    r.learner = trees ? WeakLearner::Tree : WeakLearner::Fern;
-    readChoice(section, "regressor", "leaves", "mean", "median", r.medianLeaves);
+    readChoice(section, "regressor", "learner", std::pair{std::string("fern"), WeakLearner::Fern},
+               std::pair{std::string("tree"), WeakLearner::Tree}, r.learner);
+    readChoice(section, "regressor", "leaves", std::pair{std::string("mean"), false},
+               std::pair{std::string("median"), true}, r.medianLeaves);
     read(section, "regressor", "tree_splits", r.treeSplits, 1, 1000);
     read(section, "regressor", "pair_prior", r.pairPrior, 0, 100);
     read(section, "regressor", "learning_rate", r.learningRate, 1e-4, 1);
