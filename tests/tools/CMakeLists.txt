@@ -7,3 +7,10 @@ dde_test(reference_compare_tests
   LABELS tools
   TIMEOUT 60)
 add_dependencies(reference_compare_tests dde)
+
+# `dde label`'s teacher labels: the mesh map, region errors, combination, recipe and pool files.
+dde_test(teacher_labels_tests
+  SOURCES teacher_labels_test.cpp
+  LINK dde_mediapipe
+  LABELS tools
+  TIMEOUT 60)

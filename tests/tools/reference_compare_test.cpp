@@ -288,7 +288,7 @@ TEST(ReferenceCompare, BrokenReferencesNameTheFileAndLine) {
             std::string::npos);
 
   writeText(bad, "");
-  EXPECT_EQ(errorOf([&] { readReference(bad.string()); }), "the reference file " + bad.string() + " is empty");
+  EXPECT_EQ(errorOf([&] { readReference(bad.string()); }), "the MediaPipe file " + bad.string() + " is empty");
 
   // A gzip file cut short.
   const fs::path gz = tempFile("cut.csv.gz");
@@ -298,7 +298,7 @@ TEST(ReferenceCompare, BrokenReferencesNameTheFileAndLine) {
   EXPECT_EQ(cut.rfind(gz.string() + ": cannot be decompressed after line ", 0), 0u) << cut;
 
   fs::remove(bad), fs::remove(gz);
-  EXPECT_EQ(errorOf([] { readReference("/nonexistent/ref.csv.gz"); }), "cannot read the reference file /nonexistent/ref.csv.gz");
+  EXPECT_EQ(errorOf([] { readReference("/nonexistent/ref.csv.gz"); }), "cannot read the MediaPipe file /nonexistent/ref.csv.gz");
 }
 
 TEST(ReferenceCompare, BrokenTrackingNamesTheFileAndLine) {
@@ -335,7 +335,7 @@ TEST(ReferenceCompare, CommandLine) {
 
   const CliRun missing = dde("compare --tracks " + files.jsonl.string() + " --reference /nonexistent/ref.csv");
   EXPECT_EQ(missing.status, 1);
-  EXPECT_EQ(missing.out, "dde compare: cannot read the reference file /nonexistent/ref.csv\n");
+  EXPECT_EQ(missing.out, "dde compare: cannot read the MediaPipe file /nonexistent/ref.csv\n");
 
   const CliRun noPeer = dde("compare --tracks " + files.jsonl.string());
   EXPECT_EQ(noPeer.status, 2);

@@ -10,7 +10,9 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
@@ -71,6 +73,52 @@ struct Job {
   bool mirrored;
 };
 
+// A face's observation as fitted: its landmarks and principal point, flipped for the mirror.
+dde::fitting::Observation observationOf(const Job& job, const cv::Size& imageSize) {
+  Eigen::Vector2d principal =
+      job.face->principalPoint.value_or(Eigen::Vector2d(imageSize.width / 2.0, imageSize.height / 2.0));
+  if (!job.mirrored) return {job.face->points, principal};
+  return {dde::dataset::mirrorLandmarks(job.face->points, imageSize.width), dde::dataset::mirrorPoint(principal, imageSize.width)};
+}
+
+// One person per folder (the frames of one clip): the identity and focal length fitted jointly
+// to up to `frames` of the folder's faces spread over it (the paper fits one person's photos
+// with one identity), the mirrors a person of their own (the identity modes are not symmetric).
+struct Person {
+  Eigen::VectorXd identity;
+  double focal = 0;
+};
+std::map<std::pair<std::string, bool>, Person> fitPeople(const dde::fitting::Fitter& fitter, const std::vector<Job>& jobs,
+                                                         int frames, tbb::task_arena& arena) {
+  std::map<std::pair<std::string, bool>, std::vector<const Job*>> folders;
+  for (const auto& job : jobs)
+    folders[{std::filesystem::path(job.face->name).parent_path().generic_string(), job.mirrored}].push_back(&job);
+  std::vector<std::pair<std::pair<std::string, bool>, std::vector<const Job*>>> groups(folders.begin(), folders.end());
+  std::vector<Person> people(groups.size());
+  std::atomic<int> done{0};
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, groups.size(), [&](std::size_t g) {
+      const auto& members = groups[g].second;
+      std::vector<dde::fitting::Observation> chosen;
+      const std::size_t count = std::min<std::size_t>(frames, members.size());
+      for (std::size_t i = 0; i < count; ++i) {
+        const Job& job = *members[i * members.size() / count];
+        const cv::Mat image = cv::imread(job.face->image.string(), cv::IMREAD_GRAYSCALE);
+        if (image.empty()) throw std::runtime_error(job.face->image.string() + ": cannot read the image");
+        chosen.push_back(observationOf(job, image.size()));
+      }
+      const auto fit = fitter.fit(chosen);
+      people[g] = {fit.identity, fit.focal};
+      std::fprintf(stderr, "dde fit: person %d/%zu %s%s: identity and focal length %.0f px from %zu frames\n", ++done,
+                   groups.size(), groups[g].first.first.c_str(), groups[g].first.second ? " (mirrored)" : "", fit.focal,
+                   count);
+    });
+  });
+  std::map<std::pair<std::string, bool>, Person> byFolder;
+  for (std::size_t g = 0; g < groups.size(); ++g) byFolder[groups[g].first] = people[g];
+  return byFolder;
+}
+
 int runFit(const std::vector<std::string>& args) {
   dde::cli::ArgParser parser(
       "dde fit",
@@ -91,6 +139,10 @@ int runFit(const std::vector<std::string>& args) {
   parser.option("sheet-count", "N", "faces on the sheet: two thirds spread over the residual ranking, "
                 "one third the worst", "48");
   parser.flag("no-mirror", "do not fit the mirrored faces");
+  parser.flag("one-identity-per-folder", "the faces of a folder are one person filmed by one camera (a clip's frames): "
+              "fit its identity and focal length once, jointly on up to --person-frames of them, then each face's "
+              "expression and pose with those");
+  parser.option("person-frames", "N", "with --one-identity-per-folder: frames of a folder fitted jointly", "8");
   if (auto status = parser.parse(args)) return *status;
   for (const char* required : {"images", "out"}) {
     if (!parser.has(required)) {
@@ -101,6 +153,7 @@ int runFit(const std::vector<std::string>& args) {
   const int threads = parseCount(parser.get("threads"), "threads", 0);
   const int limit = parseCount(parser.get("limit"), "limit", 0);
   const int sheetCount = parseCount(parser.get("sheet-count"), "sheet-count", 1);
+  const int personFrames = parseCount(parser.get("person-frames"), "person-frames", 1);
   const std::string split = parser.get("split");
   if (split != "train" && split != "validation" && split != "all") {
     std::cerr << "dde fit: --split expects train, validation or all, got '" << split << "'\n";
@@ -130,12 +183,14 @@ int runFit(const std::vector<std::string>& args) {
             << " identity modes)\n";
 
   const dde::fitting::Fitter fitter(model);
+  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+  std::map<std::pair<std::string, bool>, Person> people;
+  if (parser.has("one-identity-per-folder")) people = fitPeople(fitter, jobs, personFrames, arena);
   std::vector<dde::fitting::FittedFace> fitted(jobs.size());
   std::vector<std::string> failures(jobs.size());
   std::vector<double> fitSeconds(jobs.size(), 0);
   ProgressBar progress(jobs.size());
   const auto start = Clock::now();
-  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, jobs.size(), 1), [&](const auto& range) {
       for (std::size_t j = range.begin(); j != range.end(); ++j) {
@@ -150,15 +205,20 @@ int runFit(const std::vector<std::string>& args) {
           out.imageWidth = image.cols;
           out.imageHeight = image.rows;
           // Without an index entry the photo is taken as uncropped: principal point at its centre.
-          Eigen::Vector2d principal = face->principalPoint.value_or(Eigen::Vector2d(image.cols / 2.0, image.rows / 2.0));
-          out.points = face->points;
-          if (mirrored) {
-            out.points = dde::dataset::mirrorLandmarks(face->points, image.cols);
-            principal = dde::dataset::mirrorPoint(principal, image.cols);
-          }
-          out.principalPoint = principal;
+          const auto observation = observationOf(jobs[j], image.size());
+          out.points = observation.points;
+          out.principalPoint = observation.principalPoint;
           const auto fitStart = Clock::now();
-          auto fit = fitter.fit(dde::fitting::Observation{out.points, principal});
+          dde::fitting::Fit fit;
+          if (people.empty()) {
+            fit = fitter.fit(observation);
+          } else {
+            const Person& person = people.at({std::filesystem::path(face->name).parent_path().generic_string(), mirrored});
+            auto options = fitter.options();
+            options.identity = person.identity;
+            options.focal = person.focal;
+            fit = dde::fitting::Fitter(model, options).fit(observation);
+          }
           fitSeconds[j] = std::chrono::duration<double>(Clock::now() - fitStart).count();
           const auto& shape = fit.shapes.front();
           out.focal = fit.focal;

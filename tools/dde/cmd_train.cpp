@@ -37,6 +37,7 @@
 #include "tools/dde/args.h"
 #include "tools/dde/reference_compare.h"
 #include "tools/dde/command.h"
+#include "tools/dde/teacher_labels.h"
 
 namespace {
 
@@ -121,6 +122,20 @@ fitting::FitCache trainFits(const std::string& file) {
   return fits;
 }
 
+// Teacher-labelled frames of the expressive pool (`dde label clips`, then `dde fit`): their
+// folders must be training clips of the pool, never a check clip.
+void checkTeacherFolders(const std::vector<std::string>& folders, const std::string& source, const std::string& poolFile) {
+  const auto pool = teacher::readSettings(poolFile);
+  std::set<std::string> train;
+  for (const auto& clip : pool.train) train.insert(teacher::clipKey(clip));
+  for (const auto& folder : folders)
+    if (!train.count(folder))
+      throw std::runtime_error(source + ": the folder " + folder + " is not a training clip of " + poolFile +
+                               " (check clips and other material are never trained on)");
+}
+
+std::string folderOf(const std::string& name) { return fs::path(name).parent_path().generic_string(); }
+
 int trainDde(const cli::ArgParser& parser) {
   auto config = regression::loadDdeTrainingConfig(parser.get("config"));
   applyThreads(parser, config.regressor.threads);
@@ -179,6 +194,20 @@ int trainDde(const cli::ArgParser& parser) {
       images.push_back(std::move(copy.image));
     }
     std::fprintf(stderr, "[train] + %zu turned, photometric and occluded copies of the fitted faces\n", fitted * config.copies.copiesPerFace());
+  }
+
+  if (parser.has("teacher-fits")) {
+    // After the synthesis: the copies are of the labelled photos only.
+    const fitting::FitCache teacherFits = fitting::loadFitCache(parser.get("teacher-fits"));
+    std::vector<std::string> folders;
+    for (const auto& face : teacherFits.faces) folders.push_back(folderOf(face.name));
+    checkTeacherFolders(folders, parser.get("teacher-fits"), parser.get("teacher-pool"));
+    const auto teacherImages = fittedImages(teacherFits, parser.get("teacher-fits"));
+    for (std::size_t i = 0; i < teacherFits.faces.size(); ++i) {
+      fits.faces.push_back(teacherFits.faces[i]);
+      images.push_back(teacherImages[i]);
+    }
+    std::fprintf(stderr, "[train] + %zu teacher-labelled frames (%s)\n", teacherFits.faces.size(), parser.get("teacher-fits").c_str());
   }
 
   const fs::path checkpoint = out.string() + ".checkpoint";
@@ -325,6 +354,17 @@ int trainLandmarks2d(const cli::ArgParser& parser) {
     for (const auto& copy : made) images.push_back({copy.face.name, copy.image, toPoints(copy.face.points)});
     std::cerr << "[train] + " << made.size() << " turned, photometric and occluded copies of " << fits.faces.size()
               << " fitted faces (" << parser.get("fits") << ")\n";
+  }
+
+  if (parser.has("teacher")) {
+    auto teacherLoad = dataset::loadFolder(parser.get("teacher"));
+    for (const auto& error : teacherLoad.errors) std::cerr << "dde train: skipping " << error << "\n";
+    std::vector<std::string> folders;
+    for (const auto& face : teacherLoad.faces) folders.push_back(folderOf(face.name));
+    checkTeacherFolders(folders, parser.get("teacher"), parser.get("teacher-pool"));
+    const auto teacherImages = labelledImages(teacherLoad.faces, config.mirror);
+    images.insert(images.end(), teacherImages.begin(), teacherImages.end());
+    std::cerr << "[train] + " << teacherImages.size() << " teacher-labelled frames and mirrors (" << parser.get("teacher") << ")\n";
   }
 
   const fs::path checkpoint = out.string() + ".checkpoint";
@@ -512,6 +552,10 @@ int runTrain(const std::vector<std::string>& args) {
   parser.option("threads", "N", "worker threads (overrides regressor.threads)");
   parser.option("max-faces", "N", "landmarks2d and dde: train on the first N faces only (overrides training.max_images, "
                 "pairs.max_faces; dde counts a photo and its mirror as 2)");
+  parser.option("teacher-fits", "CACHE", "dde: also train on these teacher-labelled frames (dde label clips, then dde fit "
+                "--split all --one-identity-per-folder)");
+  parser.option("teacher", "DIR", "landmarks2d: also train on these teacher-labelled frames and their mirrors (dde label clips)");
+  parser.option("teacher-pool", "FILE", "the pool whose training clips alone --teacher and --teacher-fits may hold", "models/teacher.yaml");
   parser.flag("no-synthesis", "landmarks2d and dde: leave out the configuration's synthesized training faces");
   parser.flag("calibrate-only", "landmarks2d: only re-learn the detector box mappings of the model in --out, on the train split");
   if (auto status = parser.parse(args)) return *status;

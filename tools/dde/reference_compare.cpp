@@ -15,7 +15,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
-#include <zlib.h>
+
+#include "tools/dde/mediapipe_csv.h"
 
 namespace dde::compare {
 namespace {
@@ -34,52 +35,6 @@ constexpr int kMap[68][2] = {
     {291, -1}, {321, -1}, {314, -1}, {17, -1},   {84, -1},   {91, -1},  {78, -1},  {82, -1},  {13, -1},
     {312, -1}, {308, -1}, {317, -1}, {14, -1},   {87, -1}};
 constexpr int kMapPoints = 455;  // the largest index used, plus one
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> fields;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    fields.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) return fields;
-    start = comma + 1;
-  }
-}
-
-// zlib reads plain files as they are, so one reader serves .csv and .csv.gz.
-class LineReader {
- public:
-  explicit LineReader(const std::string& file) : file_(file), gz_(gzopen(file.c_str(), "rb")) {
-    if (!gz_) throw std::runtime_error("cannot read the reference file " + file);
-  }
-  ~LineReader() { gzclose(gz_); }
-  LineReader(const LineReader&) = delete;
-  LineReader& operator=(const LineReader&) = delete;
-
-  bool next(std::string& line) {
-    line.clear();
-    char buffer[1 << 16];
-    while (gzgets(gz_, buffer, sizeof buffer)) {
-      line += buffer;
-      if (!line.empty() && line.back() == '\n') break;
-    }
-    int error = Z_OK;
-    const char* message = gzerror(gz_, &error);
-    if (error != Z_OK && error != Z_STREAM_END)
-      throw std::runtime_error(file_ + ": cannot be decompressed after line " + std::to_string(number_) + " (zlib: " +
-                               message + ")");
-    if (line.empty()) return false;
-    ++number_;
-    while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
-    return true;
-  }
-  int number() const { return number_; }
-
- private:
-  std::string file_;
-  gzFile gz_;
-  int number_ = 0;
-};
 
 double mean(const std::vector<double>& values) {
   return values.empty() ? kNaN : std::accumulate(values.begin(), values.end(), 0.0) / values.size();
@@ -170,51 +125,21 @@ Recording readRecording(const std::string& file) {
 }
 
 Reference readReference(const std::string& file) {
-  LineReader reader(file);
-  std::string line;
-  if (!reader.next(line)) throw std::runtime_error("the reference file " + file + " is empty");
-  const std::vector<std::string> header = split(line);
-  const auto firstX = std::find(header.begin(), header.end(), "x0");
-  const std::size_t scoreEnd = static_cast<std::size_t>(firstX - header.begin());
-  const std::size_t coordinates = header.size() - std::min(scoreEnd, header.size());
-  if (header.size() < 4 || header[0] != "frame" || header[1] != "ms" || header[2] != "face" ||
-      firstX == header.end() || scoreEnd == 3 || coordinates % 2 != 0 || coordinates / 2 < kMapPoints)
-    throw std::runtime_error(file + ":1: not a MediaPipe FaceLandmarker header (frame,ms,face,<blendshape names>,x0,y0,... "
-                             "with at least " + std::to_string(kMapPoints) + " points)");
+  mediapipe::Table table = mediapipe::readTable(file);
   Reference reference;
-  reference.names.assign(header.begin() + 3, firstX);
-  std::vector<double> values(header.size());
-  while (reader.next(line)) {
-    if (line.empty()) continue;
-    const std::vector<std::string> fields = split(line);
-    const std::string where = file + ":" + std::to_string(reader.number()) + ": ";
-    if (fields.size() < 3) throw std::runtime_error(where + "a row of " + std::to_string(fields.size()) + " fields, the header has " + std::to_string(header.size()));
-    if (fields[2].empty() || fields[2] == "-1") continue;  // no face on this frame
-    if (fields.size() != header.size())
-      throw std::runtime_error(where + "a row of " + std::to_string(fields.size()) + " fields, the header has " +
-                               std::to_string(header.size()));
-    for (std::size_t i = 0; i < fields.size(); ++i) {
-      const char* begin = fields[i].c_str();
-      char* end = nullptr;
-      errno = 0;
-      values[i] = std::strtod(begin, &end);
-      if (fields[i].empty() || *end != '\0' || errno == ERANGE)
-        throw std::runtime_error(where + "column " + header[i] + " holds '" + fields[i] + "', not a number");
-    }
-    if (values[2] != 0) continue;  // a second face
-    const double frameValue = values[0];
-    if (frameValue != std::floor(frameValue) || std::abs(frameValue) > 1e15)
-      throw std::runtime_error(where + "the frame '" + fields[0] + "' is not a whole number");
-    const auto frame = static_cast<std::int64_t>(frameValue);
-    reference.scores[frame].assign(values.begin() + 3, values.begin() + static_cast<std::ptrdiff_t>(scoreEnd));
+  reference.names = std::move(table.names);
+  for (auto& row : table.rows) {
+    if (row.face != 0) continue;  // a second face
+    if (row.points.rows() < kMapPoints)
+      throw std::runtime_error(file + ": " + std::to_string(row.points.rows()) + " landmarks per face, expected at least " +
+                               std::to_string(kMapPoints));
     Points mapped(68, 2);
-    const double* xy = values.data() + scoreEnd;
     for (int k = 0; k < 68; ++k) {
       const int a = kMap[k][0], b = kMap[k][1];
-      if (b < 0) mapped.row(k) << xy[2 * a], xy[2 * a + 1];
-      else mapped.row(k) << (xy[2 * a] + xy[2 * b]) / 2, (xy[2 * a + 1] + xy[2 * b + 1]) / 2;
+      mapped.row(k) = b < 0 ? Eigen::RowVector2d(row.points.row(a)) : Eigen::RowVector2d((row.points.row(a) + row.points.row(b)) / 2);
     }
-    reference.landmarks[frame] = mapped;
+    reference.landmarks[row.frame] = mapped;
+    reference.scores[row.frame] = std::move(row.scores);
   }
   return reference;
 }
