@@ -88,14 +88,19 @@ class EyeReadingNode : public Node {
       history.push_back(*eye.opening / open[side]);
       if (static_cast<int>(history.size()) > history_) history.pop_front();
     }
-    const bool balanced = std::min(ratios.eyes[0].size(), ratios.eyes[1].size()) >= 30;
+    // A median of 0 (an eye read shut on most frames: a hand over it) balances nothing: its
+    // share would be 0, and a shut reading over it 0 / 0.
+    bool balanced = std::min(ratios.eyes[0].size(), ratios.eyes[1].size()) >= 30;
     const double left = balanced ? historyMedian(ratios.eyes[0]) : 1.0,
                  right = balanced ? historyMedian(ratios.eyes[1]) : 1.0;
-    const std::array<double, 2> share{std::sqrt(left / right), std::sqrt(right / left)};
+    balanced = balanced && left > 1e-6 && right > 1e-6 && std::isfinite(left) && std::isfinite(right);
+    const std::array<double, 2> share =
+        balanced ? std::array<double, 2>{std::sqrt(left / right), std::sqrt(right / left)} : std::array<double, 2>{1, 1};
     for (const int side : {0, 1}) {
       const EyeGaze& eye = side == 0 ? face.leftEye : face.rightEye;
-      if (eye.opening)
-        face.blendshapes[arkitBlink_[side]] = eyes::blinkWeight(*eye.opening / share[side], open[side], shut[side]);
+      if (!eye.opening || !std::isfinite(*eye.opening)) continue;  // the expression's eyeBlink stays
+      const double weight = eyes::blinkWeight(*eye.opening / share[side], open[side], shut[side]);
+      if (std::isfinite(weight)) face.blendshapes[arkitBlink_[side]] = weight;
     }
   }
 

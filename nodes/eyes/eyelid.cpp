@@ -58,7 +58,7 @@ double landmarkOpening(const Eigen::Matrix<double, 2, 6>& eye) {
 
 double blinkWeight(double measured, double openAtZero, double openAtOne) {
   const double range = openAtZero - openAtOne;
-  if (!(range > 1e-6)) return 0;
+  if (!(range > 1e-6) || std::isnan(measured)) return 0;
   return std::clamp((openAtZero - measured) / range, 0.0, 1.0);
 }
 

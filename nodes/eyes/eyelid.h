@@ -38,7 +38,8 @@ Eigen::VectorXf eyelidFeatures(const cv::Mat& gray, const Eigen::Matrix<double, 
 double landmarkOpening(const Eigen::Matrix<double, 2, 6>& eye);
 
 // An eye's ARKit eyeBlink from its measured opening and the face model's openings with that
-// eye's blink at 0 and at 1: the fraction of the way from open to shut, in [0, 1].
+// eye's blink at 0 and at 1: the fraction of the way from open to shut, in [0, 1] (0 for a
+// NaN measurement).
 double blinkWeight(double measured, double openAtZero, double openAtOne);
 
 struct EyelidModel {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 
 #include "framework/binary_io.h"
@@ -23,6 +24,9 @@ TEST(BlinkWeight, IsTheFractionOfTheWayFromOpenToShut) {
   EXPECT_DOUBLE_EQ(blinkWeight(0.40, 0.30, 0.05), 0.0);  // wider than open
   EXPECT_DOUBLE_EQ(blinkWeight(0.00, 0.30, 0.05), 1.0);
   EXPECT_DOUBLE_EQ(blinkWeight(0.10, 0.05, 0.30), 0.0);  // no range: no blink
+  // A reading of 0 over an eye balance of 0 was 0 / 0 (issue 31): NaN is no blink, never NaN.
+  EXPECT_DOUBLE_EQ(blinkWeight(std::nan(""), 0.30, 0.05), 0.0);
+  EXPECT_DOUBLE_EQ(blinkWeight(std::numeric_limits<double>::infinity(), 0.30, 0.05), 0.0);
 }
 
 TEST(EyelidFeatures, NoneForATinyEyeOrOneOutsideTheFrame) {
