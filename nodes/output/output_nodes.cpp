@@ -14,6 +14,7 @@
 #include "nodes/output/select_face.h"
 #include "nodes/output/vmc.h"
 #include "nodes/recording/line_file.h"
+#include "nodes/types/finite_face.h"
 
 namespace dde::output {
 namespace {
@@ -22,7 +23,9 @@ namespace {
 // that fails (no network, a full socket buffer) is a counted warning: the first one is
 // logged, then a count at close; sending never stops the graph. A UDP send returns once
 // the datagram is in the kernel's buffer (about 17 µs a frame, output_bench), so the node
-// can stay on the main path; `async: true` takes even that off it.
+// can stay on the main path; `async: true` takes even that off it. A value that could not be
+// read on a frame (NaN, an infinity) is sent as its last finite value or the neutral one
+// (nodes/types/finite_face.h), counted in a warning at close.
 //   YAML: - {name: vmc, type: VmcSender, params: {host: 127.0.0.1, port: 39539}}
 class VmcSenderNode : public Node {
  public:
@@ -49,7 +52,9 @@ class VmcSenderNode : public Node {
     client_ = std::make_unique<VmcClient>(host, static_cast<int>(port));
   }
   void process(ProcessContext& ctx) override {
-    const tracking::FaceTrack* face = selectFace(ctx.get<tracking::FaceTracks>("TRACKS"), face_);
+    tracking::FaceTracks tracks = ctx.get<tracking::FaceTracks>("TRACKS");
+    finite_.apply(tracks);
+    const tracking::FaceTrack* face = selectFace(tracks, face_);
     if (!face || framesWithFace_++ % sendEvery_ != 0) return;
     if (!origin_) origin_ = face->translation;
     if (!client_->send(face->blendshapes, toVmcHead(*face, *origin_), face->confidence, mirror_, toVmcEyes(*face)) &&
@@ -61,9 +66,13 @@ class VmcSenderNode : public Node {
       spdlog::warn("VmcSender: {} of {} frames could not be sent to {}", client_->failed(),
                    client_->failed() + client_->sent(), target_);
     client_.reset();
+    if (finite_.facesHeld() > 0)
+      spdlog::warn("VmcSender: {} faces had values that could not be read, sent as held ({})", finite_.facesHeld(),
+                   finite_.heldSummary());
   }
 
  private:
+  tracking::FiniteFaces finite_;
   std::int64_t face_ = -1, sendEvery_ = 1, framesWithFace_ = 0;
   bool mirror_ = false;
   std::string target_;
@@ -75,7 +84,9 @@ DDE_NODE(VmcSender, VmcSenderNode);
 // Writes the header at open and each row with one write(2) as soon as its frame arrives, so
 // a crash loses at most the frame in hand. Frames without the chosen face get no row (a take
 // has no gaps marker; the timecodes show them). A failed write (disk full) stops the run with
-// a message; the rows written before stay a valid CSV.
+// a message; the rows written before stay a valid CSV. A value that could not be read on a
+// frame is written as its last finite value or the neutral one (finite_face.h), counted in a
+// warning at close: the layout has no place to say so per row.
 //   YAML: - {name: csv, type: CsvRecorder, params: {path: out/take.csv}}
 class CsvRecorderNode : public Node {
  public:
@@ -96,14 +107,21 @@ class CsvRecorderNode : public Node {
     file_->append(liveLinkHeader());
   }
   void process(ProcessContext& ctx) override {
-    const auto& tracks = ctx.get<tracking::FaceTracks>("TRACKS");
+    tracking::FaceTracks tracks = ctx.get<tracking::FaceTracks>("TRACKS");
+    finite_.apply(tracks);
     const tracking::FaceTrack* face = selectFace(tracks, face_);
     if (!face) return;
     file_->append(liveLinkRow(*face, tracks.seconds, static_cast<int>(fps_)));
   }
-  void close() override { file_.reset(); }
+  void close() override {
+    file_.reset();
+    if (finite_.facesHeld() > 0)
+      spdlog::warn("CsvRecorder: {} faces had values that could not be read, written as held in {} ({})",
+                   finite_.facesHeld(), path_, finite_.heldSummary());
+  }
 
  private:
+  tracking::FiniteFaces finite_;
   std::string path_;
   std::int64_t fps_ = 30, face_ = -1;
   std::unique_ptr<recording::LineFile> file_;

@@ -38,7 +38,7 @@ void appendEye(std::string& out, const char* name, const tracking::EyeGaze& eye)
 
 }  // namespace
 
-std::string toJsonLine(const tracking::FaceTracks& tracks) {
+std::string toJsonLine(const tracking::FaceTracks& tracks, const std::vector<tracking::HeldValues>& held) {
   std::string out;
   out.reserve(2200 + 2800 * tracks.faces.size());  // measured: ~2.5 kB per face
   out += "{\"frame\": " + std::to_string(tracks.frame) + ", \"time\": ";
@@ -84,6 +84,14 @@ std::string toJsonLine(const tracking::FaceTracks& tracks) {
     out += face.keyframe ? "true" : "false";
     appendEye(out, "leftEye", face.leftEye);
     appendEye(out, "rightEye", face.rightEye);
+    if (f < held.size() && !held[f].empty()) {
+      out += ", \"held\": [";
+      for (std::size_t i = 0; i < held[f].size(); ++i) {
+        if (i) out += ", ";
+        out += '"' + held[f][i] + '"';  // ARKit names and fixed words: nothing to escape
+      }
+      out += "]";
+    }
     out += "}";
   }
   out += "]}";

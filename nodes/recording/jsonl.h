@@ -13,16 +13,24 @@
 // pixels, yaw and pitch in radians relative to the head (yaw > 0 towards the subject's left,
 // pitch > 0 up); with "found": false no pupil was located and the numbers are 0. "opening"
 // is the lid opening read from the eye's pixels (EyeGaze::opening), null where not measured.
+// A face whose values could not all be read on the frame (nodes/types/finite_face.h) ends with
+// "held": the names of what holds its last value or the neutral one, e.g.
+//   ..., "rightEye": {...}, "held": ["eyeBlinkLeft", "leftEye"]}
+// (a name of a weight, or "landmarks", "rotation", "translation", "focal", "confidence",
+// "leftEye", "rightEye"); faces with nothing held have no "held".
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "nodes/types/face_track.h"
+#include "nodes/types/finite_face.h"
 
 namespace dde::recording {
 
 // One frame as a JSON object on one line (no newline at the end). Numbers are written in
-// their shortest round-trip form; NaN and infinities become null.
-std::string toJsonLine(const tracking::FaceTracks& tracks);
+// their shortest round-trip form; NaN and infinities become null (JsonlRecorder replaces them
+// first: finite_face.h). HELD, when not empty, has one entry per face: its "held" names.
+std::string toJsonLine(const tracking::FaceTracks& tracks, const std::vector<tracking::HeldValues>& held = {});
 
 }  // namespace dde::recording

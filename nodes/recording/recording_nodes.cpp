@@ -6,6 +6,7 @@
 #include <memory>
 
 #include <opencv2/imgcodecs.hpp>
+#include <spdlog/spdlog.h>
 
 #include "framework/node.h"
 #include "nodes/types/video_frame.h"
@@ -17,7 +18,8 @@ namespace {
 
 // Writes each frame's line as soon as the frame arrives (line_file.h: a crash loses at most
 // the frame in hand; a failed write stops the run with a message and the lines written before
-// stay valid JSON lines).
+// stay valid JSON lines). Non-finite numbers are replaced (finite_face.h) and named in the
+// face's "held"; a count is logged at close.
 //   YAML: - {name: record, type: JsonlRecorder, params: {path: out/tracks.jsonl}}
 class JsonlRecorderNode : public Node {
  public:
@@ -27,13 +29,26 @@ class JsonlRecorderNode : public Node {
         .requiredParam<std::string>("path", "the .jsonl file to write (its folder is created; an existing file is replaced)");
   }
   void open(const NodeParams& params) override {
-    file_ = std::make_unique<LineFile>(params.get<std::string>("path"), "recording", "frames");
+    nodeName_ = params.nodeName();
+    path_ = params.get<std::string>("path");
+    file_ = std::make_unique<LineFile>(path_, "recording", "frames");
   }
-  void process(ProcessContext& ctx) override { file_->append(toJsonLine(ctx.get<tracking::FaceTracks>("TRACKS"))); }
-  void close() override { file_.reset(); }
+  void process(ProcessContext& ctx) override {
+    tracking::FaceTracks tracks = ctx.get<tracking::FaceTracks>("TRACKS");
+    const std::vector<tracking::HeldValues> held = finite_.apply(tracks);
+    file_->append(toJsonLine(tracks, held));
+  }
+  void close() override {
+    file_.reset();
+    if (finite_.facesHeld() > 0)
+      spdlog::warn("JsonlRecorder {}: {} faces had values that could not be read, held in {} (\"held\": {})",
+                   nodeName_, finite_.facesHeld(), path_, finite_.heldSummary());
+  }
 
  private:
+  std::string nodeName_, path_;
   std::unique_ptr<LineFile> file_;
+  tracking::FiniteFaces finite_;
 };
 DDE_NODE(JsonlRecorder, JsonlRecorderNode);
 

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -240,6 +241,50 @@ TEST(VmcSender, NobodyListeningNeverBlocksOrThrows) {
   EXPECT_EQ(runner.processCalls(), 100);
 }
 
+// Every number a face can carry, made non-finite (issue 31: a hand over the face made
+// eyeBlinkLeft NaN on 48 frames, and it reached the avatar's eyelid).
+tracking::FaceTrack poisoned(int id) {
+  const double nan = std::nan(""), inf = std::numeric_limits<double>::infinity();
+  tracking::FaceTrack face = sampleFace(id, 0.75);
+  face.blendshapes[arkitIndex("eyeBlinkLeft")] = nan;
+  face.blendshapes[arkitIndex("jawOpen")] = -inf;
+  face.landmarks(0, 0) = nan;
+  face.rotation.w() = nan;
+  face.translation.x() = inf;
+  face.focal = nan;
+  face.confidence = nan;
+  face.leftEye.pitch = inf;
+  face.rightEye.pupil.x() = nan;
+  return face;
+}
+
+TEST(VmcSender, NonFiniteValuesAreSentAsTheTracksLastValueOrTheNeutralOne) {
+  OscReceiver receiver;
+  testing::NodeRunner runner("VmcSender", {{"port", std::to_string(receiver.port())}});
+  runner.push("TRACKS", frameWith(0, {sampleFace(4, 0.5)}), 0);
+  runner.push("TRACKS", frameWith(1, {poisoned(4)}), 1);
+  runner.push("TRACKS", frameWith(2, {poisoned(5)}), 2);  // a new track: nothing to hold
+  runner.run();
+  const auto& messages = receiver.drain();
+  ASSERT_EQ(messages.size(), 3 * 57u);
+  for (const Received& message : messages)
+    for (float value : message.floats) EXPECT_TRUE(std::isfinite(value)) << message.path << " " << message.name;
+  const Received* held = &messages[57];
+  EXPECT_EQ(held[arkitIndex("eyeBlinkLeft")].floats, std::vector<float>{0.25f});
+  EXPECT_EQ(held[arkitIndex("jawOpen")].floats, std::vector<float>{0.5f});
+  EXPECT_EQ(held[53].floats, messages[53].floats);  // the head: the last pose, at the origin
+  EXPECT_EQ(held[54].name, "LeftEye");
+  EXPECT_EQ(held[54].floats, (std::vector<float>{0, 0, 0, 0, 0, 0, 1}));  // not found: at rest
+  EXPECT_EQ(held[55].floats, (std::vector<float>{0, 0, 0, 0, 0, 0, 1}));
+  EXPECT_EQ(held[56].floats, std::vector<float>{0.0f});  // confidence: unsure
+  const Received* neutral = &messages[114];
+  EXPECT_EQ(neutral[arkitIndex("eyeBlinkLeft")].floats, std::vector<float>{0.0f});
+  EXPECT_EQ(neutral[arkitIndex("jawOpen")].floats, std::vector<float>{0.0f});
+  EXPECT_EQ(neutral[arkitIndex("mouthLeft")].floats, std::vector<float>{0.125f});  // read: sent as it is
+  ASSERT_EQ(neutral[53].floats.size(), 7u);
+  EXPECT_FLOAT_EQ(neutral[53].floats[6], 1);  // identity rotation
+}
+
 TEST(VmcSender, BadParametersAreClearErrors) {
   for (const auto& [key, value, message] :
        {std::tuple{"port", "70000", "parameter 'port' of VmcSender expects a value in [1, 65535], got 70000"},
@@ -376,6 +421,50 @@ TEST(CsvRecorder, WritesOneRowPerTrackedFrameThatParsesBack) {
     EXPECT_EQ(column("Confidence"), 0.875);
   }
   fs::remove_all(file.parent_path().parent_path());
+}
+
+TEST(CsvRecorder, NonFiniteValuesAreWrittenAsTheTracksLastValueOrTheNeutralOne) {
+  const fs::path file = fs::temp_directory_path() / "dde_output_test_finite" / "take.csv";
+  fs::remove_all(file.parent_path());
+  testing::NodeRunner runner("CsvRecorder", {{"path", file.string()}, {"fps", "30"}});
+  runner.push("TRACKS", frameWith(0, {sampleFace(4, 0.5)}), 0);
+  tracking::FaceTracks bad = frameWith(1, {poisoned(4)});
+  bad.seconds = std::nan("");  // the time too: the last finite one
+  runner.push("TRACKS", bad, 1);
+  runner.push("TRACKS", frameWith(2, {poisoned(5)}), 2);
+  runner.run();
+  const auto lines = readLines(file);
+  ASSERT_EQ(lines.size(), 4u);
+  const auto header = splitCsv(lines[0]);
+  std::vector<std::vector<double>> rows;
+  for (std::size_t r = 1; r < lines.size(); ++r) {
+    const auto cells = splitCsv(lines[r]);
+    ASSERT_EQ(cells.size(), header.size());
+    std::vector<double>& row = rows.emplace_back();
+    for (std::size_t c = 1; c < cells.size(); ++c) {
+      std::size_t used = 0;
+      row.push_back(std::stod(cells[c], &used));
+      EXPECT_EQ(used, cells[c].size()) << cells[c];
+      EXPECT_TRUE(std::isfinite(row.back())) << header[c] << " row " << r << ": " << cells[c];
+    }
+  }
+  EXPECT_EQ(splitCsv(lines[2])[0], splitCsv(lines[1])[0]);  // frame 0's timecode
+  auto column = [&](int row, std::string_view name) {
+    for (std::size_t c = 1; c < header.size(); ++c)
+      if (header[c] == name) return rows[row][c - 1];
+    throw std::logic_error("no column " + std::string(name));
+  };
+  EXPECT_EQ(column(1, "EyeBlinkLeft"), 0.25);
+  EXPECT_EQ(column(1, "JawOpen"), 0.5);
+  EXPECT_NEAR(column(1, "HeadPitch"), 0.2, 1e-12);  // the last pose
+  EXPECT_EQ(column(1, "LeftEyePitch"), 0);          // not found: at rest
+  EXPECT_EQ(column(1, "RightEyeYaw"), 0);
+  EXPECT_EQ(column(1, "Confidence"), 0);
+  EXPECT_EQ(column(2, "EyeBlinkLeft"), 0);
+  EXPECT_EQ(column(2, "JawOpen"), 0);
+  EXPECT_EQ(column(2, "MouthLeft"), 0.125);
+  EXPECT_EQ(column(2, "HeadPitch"), 0);
+  fs::remove_all(file.parent_path());
 }
 
 TEST(CsvRecorder, AFullDiskStopsWithAMessageNamingTheFile) {

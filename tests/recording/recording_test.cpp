@@ -4,7 +4,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+#include <limits>
 
 #include "framework/testing/node_runner.h"
 #include "nodes/types/video_frame.h"
@@ -110,6 +112,77 @@ TEST(JsonlRecorder, WritesOneLinePerFrameInOrder) {
     EXPECT_EQ(frame["faces"].size(), static_cast<std::size_t>(i % 2));
   }
   fs::remove_all(file.parent_path().parent_path());
+}
+
+// Every number a face can carry, made non-finite on one frame (issue 31: a hand over the
+// face made eyeBlinkLeft NaN).
+void poison(tracking::FaceTracks& tracks) {
+  const double nan = std::nan(""), inf = std::numeric_limits<double>::infinity();
+  tracks.seconds = nan;
+  tracking::FaceTrack& face = tracks.faces[0];
+  face.blendshapes[0] = nan;   // eyeBlinkLeft
+  face.blendshapes[1] = -inf;  // eyeLookDownLeft
+  face.landmarks(3, 0) = nan;
+  face.rotation.x() = nan;
+  face.translation.z() = inf;
+  face.focal = nan;
+  face.confidence = inf;
+  face.leftEye.yaw = nan;
+  face.rightEye.opening = nan;
+}
+
+TEST(JsonlRecorder, NonFiniteValuesHoldTheTracksLastValueAreNamedInHeldAndNeverLeaveAsNull) {
+  const fs::path file = fs::temp_directory_path() / "dde_recording_test_finite" / "run.jsonl";
+  fs::remove_all(file.parent_path());
+  testing::NodeRunner runner("JsonlRecorder", {{"path", file.string()}});
+  runner.push("TRACKS", sampleFrame(5, 1), 0);
+  auto bad = sampleFrame(6, 1);
+  poison(bad);
+  runner.push("TRACKS", bad, 1);
+  auto fresh = sampleFrame(7, 1);  // a new track: nothing to hold, the neutral values
+  fresh.faces[0].id = 30;
+  poison(fresh);
+  runner.push("TRACKS", fresh, 2);
+  runner.run();
+  const auto lines = readLines(file);
+  ASSERT_EQ(lines.size(), 3u);
+  for (const std::string& line : lines) {
+    for (const char* word : {"nan", "inf", "NaN", "Infinity"}) EXPECT_EQ(line.find(word), std::string::npos) << line;
+    // The only null left is "opening": not measured, as the format documents.
+    std::string rest = line;
+    for (std::size_t at; (at = rest.find("\"opening\": null")) != std::string::npos;) rest.erase(at, 15);
+    EXPECT_EQ(rest.find("null"), std::string::npos) << line;
+  }
+  const YAML::Node first = YAML::Load(lines[0])["faces"][0];
+  EXPECT_FALSE(first["held"]) << "a face with every value read has no \"held\"";
+  const YAML::Node frame = YAML::Load(lines[1]);
+  EXPECT_DOUBLE_EQ(frame["time"].as<double>(), 0.2);  // frame 5's
+  const YAML::Node held = frame["faces"][0];
+  EXPECT_EQ(held["held"].as<std::vector<std::string>>(),
+            (std::vector<std::string>{"eyeBlinkLeft", "eyeLookDownLeft", "landmarks", "rotation", "translation", "focal",
+                                      "confidence", "leftEye", "rightEye"}));
+  EXPECT_DOUBLE_EQ(held["blendshapes"]["eyeBlinkLeft"].as<double>(), 1.0 / 3);  // frame 5's
+  EXPECT_DOUBLE_EQ(held["blendshapes"]["eyeLookDownLeft"].as<double>(), 0);
+  EXPECT_DOUBLE_EQ(held["landmarks"][3][0].as<double>(), 103.25);
+  EXPECT_DOUBLE_EQ(held["landmarks"][3][1].as<double>(), 47.5);  // the finite half stays
+  EXPECT_NEAR(held["rotation"][2].as<double>(), std::sin(0.15), 1e-15);
+  EXPECT_DOUBLE_EQ(held["translation"][2].as<double>(), 55);
+  EXPECT_DOUBLE_EQ(held["focal"].as<double>(), 612.5);
+  EXPECT_DOUBLE_EQ(held["confidence"].as<double>(), 0);  // never held: unsure
+  EXPECT_FALSE(held["leftEye"]["found"].as<bool>());
+  EXPECT_EQ(held["leftEye"]["yaw"].as<double>(), 0);
+  EXPECT_TRUE(held["rightEye"]["found"].as<bool>());
+  EXPECT_TRUE(held["rightEye"]["opening"].IsNull());
+  const YAML::Node neutral = YAML::Load(lines[2])["faces"][0];
+  EXPECT_EQ(neutral["id"].as<int>(), 30);
+  EXPECT_DOUBLE_EQ(neutral["blendshapes"]["eyeBlinkLeft"].as<double>(), 0);
+  EXPECT_DOUBLE_EQ(neutral["landmarks"][3][0].as<double>(), 0);
+  EXPECT_DOUBLE_EQ(neutral["rotation"][0].as<double>(), 1);  // identity
+  EXPECT_DOUBLE_EQ(neutral["rotation"][1].as<double>(), 0);
+  EXPECT_DOUBLE_EQ(neutral["translation"][2].as<double>(), 0);
+  EXPECT_DOUBLE_EQ(neutral["focal"].as<double>(), 0);
+  EXPECT_EQ(neutral["held"].size(), 9u);
+  fs::remove_all(file.parent_path());
 }
 
 TEST(JsonlRecorder, AFullDiskStopsWithAMessageNamingTheFile) {
