@@ -1,6 +1,6 @@
 # The data-flow runtime. It knows nothing about faces.
 add_library(dde_framework STATIC
-  binary_io.cpp paths.cpp packet.cpp params.cpp text.cpp node.cpp graph_loader.cpp dot.cpp runtime.cpp stats.cpp
+  binary_io.cpp paths.cpp packet.cpp params.cpp text.cpp node.cpp graph_loader.cpp dot.cpp runtime.cpp stats.cpp progress.cpp
   testing/node_runner.cpp)
 target_include_directories(dde_framework PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(dde_framework PRIVATE DDE_DEFAULT_DATA_DIR="${DDE_DEFAULT_DATA_DIR}")

@@ -61,6 +61,7 @@
 
 #include <functional>
 #include <map>
+#include <optional>
 #include <memory>
 #include <span>
 #include <string>
@@ -175,6 +176,12 @@ class ProcessContext {
   bool endOfStreamRequested() const { return endOfStream_; }
   bool timestampWasSet() const { return timestampSet_; }
 
+  // Any node: asks the whole run to finish as Ctrl-C does (the source is not called again,
+  // frames in flight complete, every node is closed). WHY says what ended it, e.g. "the
+  // preview window was closed"; RunResult::stopReason names the node with it.
+  void stopRun(std::string why) { stopRun_ = std::move(why); }
+  const std::optional<std::string>& stopRunRequested() const { return stopRun_; }
+
  private:
   const NodeContract& contract_;
   std::string_view nodeName_;
@@ -183,6 +190,7 @@ class ProcessContext {
   std::span<Packet> outputs_;
   bool endOfStream_ = false;
   bool timestampSet_ = false;
+  std::optional<std::string> stopRun_;
 };
 
 // Base class of every node type. See the top of this file.
@@ -192,6 +200,9 @@ class Node {
   virtual void open(const NodeParams& /*params*/) {}
   virtual void process(ProcessContext& ctx) = 0;
   virtual void close() {}
+  // Sources: how many frames the stream will have, once open (a video file's frame count);
+  // 0: unknown or endless. For progress lines only.
+  virtual std::int64_t expectedFrames() const { return 0; }
 };
 
 // Every registered node type, by UpperCamel name.

@@ -120,6 +120,7 @@ class GraphRunner::Impl {
           }))
         break;
       opened.push_back(index);
+      if (node.contract->isSource()) expected_.store(node.impl->expectedFrames());
     }
     if (!failed_) {
       arena_.execute([&] {
@@ -140,6 +141,10 @@ class GraphRunner::Impl {
     result.ok = !failed_;
     result.error = firstError_;
     result.stopped = stop_.load() && !failed_;
+    if (result.stopped) {
+      std::lock_guard lock(stopMutex_);
+      result.stopReason = stopReason_;
+    }
     result.frames = static_cast<std::int64_t>(nextSeq_);
     result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     for (const auto& node : nodes_)
@@ -150,6 +155,8 @@ class GraphRunner::Impl {
   }
 
   void requestStop() noexcept { stop_.store(true); }
+
+  Progress progress() const noexcept { return {framesDone_.load(), expected_.load()}; }
 
  private:
   struct InputSlot {
@@ -324,7 +331,10 @@ class GraphRunner::Impl {
     auto& done = own<flow::function_node<Frame, flow::continue_msg>>(
         *flowGraph_, flow::unlimited, [this](const Frame& frame) {
           const TaskBody body;
-          if (frame.token && frame.token->remaining.fetch_sub(1) == 1) limiter_->decrementer().try_put(flow::continue_msg());
+          if (frame.token && frame.token->remaining.fetch_sub(1) == 1) {
+            framesDone_.fetch_add(1);
+            limiter_->decrementer().try_put(flow::continue_msg());
+          }
           return flow::continue_msg();
         });
     for (auto& node : nodes_)
@@ -474,6 +484,7 @@ class GraphRunner::Impl {
         node.impl->process(context);
         node.latency.record(static_cast<std::uint64_t>((Clock::now() - begin).count()));
         node.calls.fetch_add(1, std::memory_order_relaxed);
+        if (context.stopRunRequested()) stopFrom(node, *context.stopRunRequested());
         if (!emitted()) return;  // nothing sent: no timestamp to check
         if (nextSeq_ > 0 && context.timestamp() <= lastSourceTimestamp_)
           throw std::runtime_error("timestamps must increase, got " + std::to_string(context.timestamp()) + " after " +
@@ -540,7 +551,17 @@ class GraphRunner::Impl {
       node.latency.record(static_cast<std::uint64_t>((Clock::now() - begin).count()));
       node.calls.fetch_add(1, std::memory_order_relaxed);
     }, frame.seq);
+    if (context.stopRunRequested()) stopFrom(node, *context.stopRunRequested());
     finishOutputs(node, outputs, frame.seq);
+  }
+
+  // A node's ctx.stopRun(WHY): the first reason is kept.
+  void stopFrom(const RuntimeNode& node, const std::string& why) {
+    {
+      std::lock_guard lock(stopMutex_);
+      if (stopReason_.empty()) stopReason_ = "node '" + node.spec->name + "' (" + node.spec->type->name + "): " + why;
+    }
+    stop_.store(true);
   }
 
   // Hands a node's outputs for frame SEQ to its back edges; called once for every frame the
@@ -687,6 +708,9 @@ class GraphRunner::Impl {
   bool sourceEnded_ = false;
 
   std::atomic<bool> stop_{false}, failed_{false};
+  std::atomic<std::int64_t> framesDone_{0}, expected_{0};
+  std::mutex stopMutex_;
+  std::string stopReason_;
   std::atomic<std::uint64_t> failedSeq_{std::numeric_limits<std::uint64_t>::max()};  // the first failing frame
   std::mutex errorMutex_;
   std::string firstError_;
@@ -702,5 +726,7 @@ void GraphRunner::observeInput(const std::string& node, const std::string& tag, 
 RunResult GraphRunner::run() { return impl_->run(); }
 
 void GraphRunner::requestStop() noexcept { impl_->requestStop(); }
+
+GraphRunner::Progress GraphRunner::progress() const noexcept { return impl_->progress(); }
 
 }  // namespace dde

@@ -33,7 +33,8 @@ namespace dde {
 struct RunResult {
   bool ok = true;
   std::string error;          // "node 'x' (Type): what went wrong" when !ok
-  bool stopped = false;       // requestStop() ended the run early
+  bool stopped = false;       // requestStop() or a node's stopRun() ended the run early
+  std::string stopReason;     // a node's: "node 'x' (Type): why"; empty for requestStop() (Ctrl-C)
   std::int64_t frames = 0;    // frames the source produced
   double seconds = 0;         // wall time of the run (open to close)
   std::vector<NodeStats> stats;  // one per node, in graph order
@@ -60,6 +61,13 @@ class GraphRunner {
   // Asks the run to finish: the source is not called again, frames in flight complete, every
   // node is closed. Safe from any thread and from a signal handler.
   void requestStop() noexcept;
+
+  // How far a run has got: frames every terminal node has finished, and the frames the
+  // source expects (Node::expectedFrames; 0: unknown). Safe from any thread during run().
+  struct Progress {
+    std::int64_t done = 0, expected = 0;
+  };
+  Progress progress() const noexcept;
 
  private:
   class Impl;

@@ -65,6 +65,7 @@ class CounterNode : public Node {
     ctx.emit("OUT", next_++);
     ++emitted_;
   }
+  std::int64_t expectedFrames() const override { return count_; }
 
  private:
   std::int64_t count_ = 0, next_ = 0, emitted_ = 0;

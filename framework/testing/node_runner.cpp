@@ -60,7 +60,8 @@ void NodeRunner::run(int maxSourceCalls) {
       for (auto& packet : emitted)
         if (!packet.empty()) packet = packet.at(context.timestamp());
       collect(emitted);
-      if (context.endOfStreamRequested()) break;
+      if (context.stopRunRequested()) stopRun_ = context.stopRunRequested();
+      if (context.endOfStreamRequested() || stopRun_) break;
     }
   } else {
     for (const auto& [timestamp, slots] : inputs_) {
@@ -69,6 +70,10 @@ void NodeRunner::run(int maxSourceCalls) {
       node->process(context);
       ++processCalls_;
       collect(emitted);
+      if (context.stopRunRequested()) {
+        stopRun_ = context.stopRunRequested();
+        break;  // as the runtime: no more frames
+      }
     }
   }
   node->close();

@@ -15,6 +15,7 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,8 @@ class NodeRunner {
   }
   std::vector<Timestamp> timestamps(const std::string& tag) const;
   int processCalls() const { return processCalls_; }
+  // The WHY of the node's ctx.stopRun(WHY), if it asked; run() stops calling it then.
+  const std::optional<std::string>& stopRequested() const { return stopRun_; }
 
  private:
   const NodeRegistry::Entry* entry_ = nullptr;
@@ -54,6 +57,7 @@ class NodeRunner {
   std::map<Timestamp, std::vector<Packet>> inputs_;  // per timestamp, one slot per input port
   std::vector<std::vector<Packet>> outputs_;
   int processCalls_ = 0;
+  std::optional<std::string> stopRun_;
 };
 
 }  // namespace dde::testing

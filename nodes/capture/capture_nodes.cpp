@@ -68,6 +68,10 @@ class VideoFileNode : public Node {
     ctx.setTimestamp(toTimestamp(frame.seconds));
     ctx.emit("FRAME", std::move(frame).withGray());
   }
+  std::int64_t expectedFrames() const override {
+    const std::int64_t all = frameCount_ > 0 ? frameCount_ * loops_ : 0;
+    return maxFrames_ > 0 && (all == 0 || maxFrames_ < all) ? maxFrames_ : all;
+  }
 
  private:
   void openVideo() {
@@ -143,6 +147,7 @@ class ImageSequenceNode : public Node {
     }
     ctx.endOfStream();
   }
+  std::int64_t expectedFrames() const override { return static_cast<std::int64_t>(files_.size()); }
 
  private:
   static bool isImage(const fs::path& path) {

@@ -1,6 +1,6 @@
 # Tests of the data-flow framework (framework/) and its built-in nodes (dde_core).
 dde_test(framework_tests
-  SOURCES packet_test.cpp node_runner_test.cpp validation_test.cpp runtime_test.cpp shared_file_test.cpp test_nodes.cpp
+  SOURCES packet_test.cpp node_runner_test.cpp validation_test.cpp runtime_test.cpp shared_file_test.cpp progress_test.cpp test_nodes.cpp
   LINK dde_framework
   MODULES dde_core
   LABELS framework tsan

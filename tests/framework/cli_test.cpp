@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <csignal>
+#include <cstdio>
 #include <fcntl.h>
 #include <filesystem>
 #include <fstream>
@@ -121,6 +122,44 @@ TEST(Cli, RunReportsBadOverridesAndFailingNodes) {
   const Outcome usage = dde({"run"});
   EXPECT_EQ(usage.status, 2);
   EXPECT_EQ(usage.err, "dde run: missing argument GRAPH (see 'dde run --help')\n");
+}
+
+TEST(Cli, RunPrintsPlainProgressLinesToALogAndASummary) {
+  // stderr is a file here, not a terminal: plain lines, one every --progress-every seconds.
+  const Outcome result = dde({"run", "graphs/example.yaml", "--set", "source.rate=100", "--set", "learn.delay_ms=1",
+                              "--progress-every", "0.5"});
+  EXPECT_EQ(result.status, 0) << result.err;
+  std::istringstream lines(result.err);
+  int progress = 0;
+  std::string summary;
+  for (std::string line; std::getline(lines, line);) {
+    EXPECT_EQ(line.find('\r'), std::string::npos) << line;
+    long long done = 0;
+    int percent = 0, consumed = 0;
+    double fps = 0;
+    if (std::sscanf(line.c_str(), "frame %lld/200 (%d%%), %lf fps, ETA %*d:%*d%n", &done, &percent, &fps, &consumed) == 3) {
+      EXPECT_EQ(consumed, static_cast<int>(line.size())) << line;  // no faces: a graph without FaceTracks
+      EXPECT_GT(done, 0);
+      EXPECT_LE(done, 200);
+      EXPECT_NEAR(fps, 100, 40) << line;
+      ++progress;
+    } else if (line.rfind("dde run: ", 0) == 0) {
+      summary = line;
+    }
+  }
+  EXPECT_GE(progress, 2) << result.err;  // about 2 s at 100 frames/s
+  EXPECT_LE(progress, 5) << result.err;
+  EXPECT_EQ(summary.rfind("dde run: 200 frames in ", 0), 0u) << result.err;
+  EXPECT_NE(summary.find(" fps)"), std::string::npos) << summary;
+
+  const Outcome quiet = dde({"run", "graphs/example.yaml", "--set", "source.rate=100", "--set", "learn.delay_ms=1",
+                             "--progress-every", "0.5", "--quiet"});
+  EXPECT_EQ(quiet.status, 0) << quiet.err;
+  EXPECT_EQ(quiet.err.find("frame "), std::string::npos) << quiet.err;
+  EXPECT_NE(quiet.err.find("dde run: 200 frames in "), std::string::npos) << quiet.err;
+  const Outcome bad = dde({"run", "graphs/example.yaml", "--progress-every", "0"});
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_EQ(bad.err, "dde run: --progress-every expects a number of seconds > 0, got '0'\n");
 }
 
 TEST(Cli, CtrlCStopsARunCleanly) {

@@ -64,6 +64,39 @@ TEST(Runtime, ExampleGraphRunsToTheEnd) {
   EXPECT_EQ(statsOf(result, "stage1/work").packetsOut, 200);
 }
 
+TEST(Runtime, ANodeCanStopTheRunAndProgressCountsFinishedFrames) {
+  TempDir dir;
+  const auto file = dir.write("g.yaml",
+                              "nodes:\n"
+                              "  - {name: source, type: Counter, params: {count: 0}}\n"
+                              "  - {name: stop, type: TestStopAt, params: {at: 50}}\n"
+                              "  - {name: sink, type: Count, params: {expect: -1, print: false}}\n"
+                              "edges:\n"
+                              "  - source.OUT -> stop.IN\n"
+                              "  - stop.OUT -> sink.IN\n");
+  const GraphSpec graph = mustLoad(file);
+  GraphRunner runner(graph);
+  Recorder atSink;
+  runner.observeInput("sink", "IN", atSink.observer());
+  const RunResult result = runner.run();
+  ASSERT_TRUE(result.ok) << result.error;
+  EXPECT_TRUE(result.stopped);
+  EXPECT_EQ(result.stopReason, "node 'stop' (TestStopAt): reached 50");
+  // Frames in flight when it asked still finish, every one of them reaches the sink.
+  EXPECT_GE(result.frames, 51);
+  EXPECT_LE(result.frames, 51 + graph.maxInFlight);
+  EXPECT_EQ(static_cast<std::int64_t>(atSink.ints().size()), result.frames);
+  EXPECT_EQ(runner.progress().done, result.frames);
+  EXPECT_EQ(runner.progress().expected, 0);  // an endless counter
+
+  const GraphSpec counted = mustLoad("graphs/example.yaml", {"source.rate=0", "source.count=120", "learn.delay_ms=1",
+                                                             "print.every=1000", "count.expect=-1"});
+  GraphRunner second(counted);
+  ASSERT_TRUE(second.run().ok);
+  EXPECT_EQ(second.progress().done, 120);
+  EXPECT_EQ(second.progress().expected, 120);
+}
+
 TEST(Runtime, SerialSinkSeesTimestampsInOrderAfterParallelWork) {
   TempDir dir;
   const auto file = dir.write("g.yaml",

@@ -156,5 +156,27 @@ class CloseProbeNode : public Node {
 };
 DDE_NODE(TestCloseProbe, CloseProbeNode);
 
+// Passes integers on and asks the run to stop at the first one >= at (as a closed preview
+// window does).
+class StopAtNode : public Node {
+ public:
+  static void contract(NodeContract& c) {
+    c.summary("test: stops the run at a value")
+        .input<std::int64_t>("IN", "integers")
+        .output<std::int64_t>("OUT", "IN")
+        .param<std::int64_t>("at", 10, "the value that stops the run");
+  }
+  void open(const NodeParams& params) override { at_ = params.get<std::int64_t>("at"); }
+  void process(ProcessContext& ctx) override {
+    const std::int64_t value = ctx.get<std::int64_t>("IN");
+    if (value >= at_) ctx.stopRun("reached " + std::to_string(value));
+    ctx.emit("OUT", value);
+  }
+
+ private:
+  std::int64_t at_ = 10;
+};
+DDE_NODE(TestStopAt, StopAtNode);
+
 }  // namespace
 }  // namespace dde::test
