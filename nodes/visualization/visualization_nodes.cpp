@@ -97,13 +97,17 @@ DDE_NODE(AvatarRender, AvatarRenderNode);
 class OverlayNode : public Node {
  public:
   static void contract(NodeContract& c) {
-    c.summary("draws landmarks, mesh, head axes, blendshapes, track id and fps on the frame; writes MP4 / shows a window")
+    c.summary("draws landmarks, mesh, head axes, track id on the frame, blendshapes and fps in a panel beside it or clear of the faces; writes MP4 / shows a window")
         .input<capture::VideoFrame>("FRAME", "the camera frames")
         .input<tracking::FaceTracks>("TRACKS", "the tracked faces of the same frames")
-        .output<capture::VideoFrame>("FRAME", "the drawn frame")
+        .output<capture::VideoFrame>("FRAME", "the drawn frame (wider by the panel with panel: beside)")
         .param<std::string>("path", "", "MP4 file to write (mp4v; its folder is created); empty: none")
         .param<double>("video_fps", 30.0, "frame rate stored in the MP4 file")
         .range(0.001, 1000)
+        .param<std::string>("panel", "beside",
+                            "where the blendshape panel goes, never over a face: beside (a strip right of the frame, "
+                            "a wider picture) or away (inside the frame, in a corner clear of the faces; left out when none is)")
+        .choices({"beside", "away"})
         .param<bool>("window", false, "show the frames in a window (only when $DISPLAY is set)")
         .param<std::string>("face_model", "", "the face model file; empty: the one dde model build wrote");
   }
@@ -116,7 +120,8 @@ class OverlayNode : public Node {
     if (params.get<bool>("window") && !window_)
       spdlog::warn("node {}: window: true but $DISPLAY is not set; no window is shown", nodeName_);
     model_ = loadModel(params);
-    drawer_ = std::make_unique<OverlayDrawer>(*model_);
+    drawer_ = std::make_unique<OverlayDrawer>(
+        *model_, params.get<std::string>("panel") == "away" ? PanelPlacement::Away : PanelPlacement::Beside);
   }
   void process(ProcessContext& ctx) override {
     if (!ctx.has("FRAME")) return;  // nothing to draw on

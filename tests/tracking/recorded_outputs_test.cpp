@@ -110,7 +110,9 @@ TEST(RecordedOutputs, OverlayDrawsOnTheFaceOfEveryFrame) {
   const auto drawn = runner.values<capture::VideoFrame>("FRAME");
   ASSERT_EQ(drawn.size(), r.frames.size());
   for (std::size_t i = 0; i < drawn.size(); ++i) {
-    ASSERT_EQ(drawn[i].image.size(), r.frames[i].image.size());
+    // The frame at the left, the blendshape panel in a strip beside it.
+    ASSERT_EQ(drawn[i].image.rows, r.frames[i].image.rows);
+    ASSERT_GT(drawn[i].image.cols, r.frames[i].image.cols);
     const auto& points = r.tracks[i].faces[0].landmarks;
     const cv::Rect face(cv::Point(points.col(0).minCoeff(), points.col(1).minCoeff()),
                         cv::Point(points.col(0).maxCoeff(), points.col(1).maxCoeff()));

@@ -30,16 +30,16 @@ inline face::Camera testCamera() {
   return camera;
 }
 
-// A face 60 cm in front of the camera, turned by yaw (radians, about the camera's y axis),
-// with ARKit weights (name, value) applied.
+// A face 60 cm in front of the camera (or at TRANSLATION, cm), turned by yaw (radians, about
+// the camera's y axis), with ARKit weights (name, value) applied.
 inline tracking::FaceTrack syntheticTrack(double yaw = 0.2,
                                           std::initializer_list<std::pair<std::string_view, double>> weights = {},
-                                          int id = 3) {
+                                          int id = 3, const Eigen::Vector3d& translation = {1, -1, 60}) {
   const face::FaceModel& model = face::testing::testModel();
   tracking::FaceTrack track;
   track.id = id;
   track.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()));
-  track.translation = {1, -1, 60};
+  track.translation = translation;
   track.focal = kFocal;
   for (const auto& [name, value] : weights) {
     for (int k = 0; k < face::kArkitCount; ++k)

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <set>
@@ -264,7 +266,11 @@ TEST(Overlay, LandmarksMeshAndChartAreDrawnWhereTheyBelong) {
   cv::Mat image = blank.clone();
   tracking::FaceTracks tracks{4, 0.16, {syntheticTrack(0.2, {{"jawOpen", 0.6}, {"eyeBlinkLeft", 0.3}})}};
   drawer.draw(image, tracks, 29.5);
-  ASSERT_EQ(image.size(), blank.size());
+  // The panel is beside the frame: the frame is the canvas's left part.
+  ASSERT_EQ(image.size(), drawer.canvasSize(blank.size()));
+  ASSERT_GT(image.cols, blank.cols);
+  const cv::Mat strip = image(cv::Rect(kWidth, 0, image.cols - kWidth, kHeight)).clone();
+  image = image(cv::Rect(0, 0, kWidth, kHeight)).clone();
   int green = 0;
   for (int k = 0; k < tracking::kLandmarkCount; ++k) {
     const cv::Vec3b p = image.at<cv::Vec3b>(static_cast<int>(std::lround(tracks.faces[0].landmarks(k, 1))),
@@ -278,11 +284,88 @@ TEST(Overlay, LandmarksMeshAndChartAreDrawnWhereTheyBelong) {
                       cv::Point(mesh.row(0).maxCoeff(), mesh.row(1).maxCoeff()));
   EXPECT_GT(face.area(), 100 * 100);
   EXPECT_GT(differentPixels(blank, image, face), face.area() / 5);
-  // The chart darkens the top-left corner; the fps text sits in the top-right one.
-  EXPECT_GT(differentPixels(blank, image, {0, 0, 200, 100}), 200 * 100 / 2);
-  EXPECT_GT(differentPixels(blank, image, {kWidth - 100, 0, 100, 30}), 50);
-  // Nothing far from the face, the chart and the fps changes.
+  // The chart (bars and names) and the fps are in the strip, the frame's corners untouched.
+  EXPECT_GT(pixelsUnlike(strip(cv::Rect(0, 0, strip.cols, strip.rows / 3)), {35, 35, 35}), strip.cols * strip.rows / 3 / 10);
+  EXPECT_EQ(differentPixels(blank, image, {0, 0, 200, 100}), 0);
+  EXPECT_EQ(differentPixels(blank, image, {kWidth - 100, 0, 100, 30}), 0);
+  // Nothing far from the face changes.
   EXPECT_EQ(differentPixels(blank, image, {0, kHeight - 40, kWidth, 40}), 0);
+}
+
+// Draws TRACKS on a grey frame of SIZE and checks that inside every face's box the pixels
+// are exactly the faces' drawing (drawFaces on the same frame), and that the panel is drawn.
+void expectThePanelClearOfTheFaces(PanelPlacement placement, cv::Size size, const tracking::FaceTracks& tracks) {
+  const OverlayDrawer drawer(face::testing::testModel(), placement);
+  const cv::Mat blank(size, CV_8UC3, cv::Scalar(128, 128, 128));
+  cv::Mat drawn = blank.clone(), faces = blank.clone();
+  drawer.draw(drawn, tracks, 29.5);
+  drawer.drawFaces(faces, tracks);
+  ASSERT_EQ(drawn.size(), drawer.canvasSize(size));
+  const cv::Mat frame = drawn(cv::Rect(cv::Point(0, 0), size));
+  for (const auto& face : tracks.faces) {
+    const cv::Rect box = drawer.faceBox(face, size);
+    EXPECT_GT(box.area(), 100 * 100);
+    EXPECT_GT(differentPixels(faces, blank, box), box.area() / 10) << "the face is drawn";
+    EXPECT_EQ(differentPixels(frame, faces, box), 0) << "the panel is over the face " << face.id;
+  }
+  const cv::Rect panel = drawer.panelRect(size, tracks);
+  ASSERT_FALSE(panel.empty());
+  const cv::Mat plain = placement == PanelPlacement::Beside ? cv::Mat(panel.size(), CV_8UC3, cv::Scalar(35, 35, 35))
+                                                            : cv::Mat(faces(panel));
+  EXPECT_GT(differentPixels(drawn(panel), plain), panel.area() / 20) << "the panel is drawn";
+}
+
+// Issue 31: at 400x300 the panel covered the top half of the frame, brows and forehead.
+TEST(Overlay, ThePanelBesideTheFrameNeverCoversAFaceAndScalesWithTheFrame) {
+  // A face up and to the left, where the panel used to be, and one at the centre.
+  const tracking::FaceTracks tracks{0, 0, {syntheticTrack(0.1, {{"jawOpen", 0.5}}, 1, {-14, -10, 60}),
+                                           syntheticTrack(-0.2, {{"browInnerUp", 0.7}}, 2, {8, 4, 70})}};
+  expectThePanelClearOfTheFaces(PanelPlacement::Beside, {kWidth, kHeight}, tracks);
+  const OverlayDrawer drawer(face::testing::testModel(), PanelPlacement::Beside);
+  EXPECT_EQ(drawer.canvasSize({640, 480}), cv::Size(640 + 370, 480));
+  EXPECT_EQ(drawer.canvasSize({400, 300}), cv::Size(400 + 231, 300));
+  EXPECT_EQ(drawer.panelRect({400, 300}, tracks), cv::Rect(400, 0, 231, 131));
+  EXPECT_EQ(drawer.panelRect({1920, 1080}, tracks).height, 348);  // at most twice its size
+}
+
+TEST(Overlay, ThePanelInsideTheFrameGoesToACornerClearOfTheFacesOrIsLeftOut) {
+  const OverlayDrawer drawer(face::testing::testModel(), PanelPlacement::Away);
+  const tracking::FaceTracks topLeft{0, 0, {syntheticTrack(0.1, {{"jawOpen", 0.5}}, 1, {-14, -10, 60})}};
+  expectThePanelClearOfTheFaces(PanelPlacement::Away, {kWidth, kHeight}, topLeft);
+  EXPECT_EQ(drawer.canvasSize({kWidth, kHeight}), cv::Size(kWidth, kHeight));
+  const cv::Rect panel = drawer.panelRect({kWidth, kHeight}, topLeft);
+  EXPECT_EQ(panel.tl(), cv::Point(kWidth - panel.width, 0)) << "the top-right corner";
+  EXPECT_EQ(panel.size(), cv::Size(288, 163));  // 45% of the width: the most it takes
+  // A face at the centre leaves less room: a smaller panel, in the first corner of the largest.
+  const tracking::FaceTracks centre{0, 0, {syntheticTrack(0.2)}};
+  const cv::Rect smaller = drawer.panelRect({kWidth, kHeight}, centre);
+  EXPECT_EQ(smaller.tl(), cv::Point(0, 0));
+  EXPECT_LT(smaller.width, panel.width);
+  EXPECT_GE(smaller.width, panel.width / 2);
+  expectThePanelClearOfTheFaces(PanelPlacement::Away, {kWidth, kHeight}, centre);
+  // A face close to the camera leaves no corner clear: no panel, only the face's drawing.
+  const tracking::FaceTracks near{0, 0, {syntheticTrack(0.0, {}, 1, {0, -1, 22})}};
+  EXPECT_TRUE(drawer.panelRect({kWidth, kHeight}, near).empty());
+  const cv::Mat blank(kHeight, kWidth, CV_8UC3, cv::Scalar(128, 128, 128));
+  cv::Mat drawn = blank.clone(), faces = blank.clone();
+  drawer.draw(drawn, near, 29.5);
+  drawer.drawFaces(faces, near);
+  EXPECT_EQ(differentPixels(drawn, faces), 0);
+}
+
+TEST(Overlay, NonFiniteValuesAreDrawnAsNeutralOnes) {
+  const OverlayDrawer drawer(face::testing::testModel());
+  tracking::FaceTracks tracks{0, 0, {syntheticTrack(0.2, {{"jawOpen", 0.5}})}};
+  tracks.faces[0].blendshapes[0] = std::nan("");
+  tracks.faces[0].focal = std::numeric_limits<double>::infinity();
+  cv::Mat image(kHeight, kWidth, CV_8UC3, cv::Scalar(128, 128, 128));
+  drawer.draw(image, tracks, 29.5);  // no crash, no garbage
+  tracking::FaceTracks neutral = tracks;
+  neutral.faces[0].blendshapes[0] = 0;
+  neutral.faces[0].focal = 0;
+  cv::Mat expected(kHeight, kWidth, CV_8UC3, cv::Scalar(128, 128, 128));
+  drawer.draw(expected, neutral, 29.5);
+  EXPECT_EQ(differentPixels(image, expected), 0);
 }
 
 TEST(Overlay, NodeWritesAReadableMp4WithOneFramePerInput) {
@@ -301,13 +384,14 @@ TEST(Overlay, NodeWritesAReadableMp4WithOneFramePerInput) {
     runner.run();
     const auto frames = runner.values<capture::VideoFrame>("FRAME");
     ASSERT_EQ(frames.size(), static_cast<std::size_t>(kFrames));
-    for (const auto& frame : frames) EXPECT_EQ(frame.image.size(), cv::Size(kWidth, kHeight));
+    const cv::Size canvas = OverlayDrawer(face::testing::testModel()).canvasSize({kWidth, kHeight});
+    for (const auto& frame : frames) EXPECT_EQ(frame.image.size(), canvas);
     EXPECT_EQ(frames[3].index, 3);
     ASSERT_TRUE(fs::exists(video));
     cv::VideoCapture capture(video.string());
     ASSERT_TRUE(capture.isOpened());
     int read = 0;
-    for (cv::Mat image; capture.read(image); ++read) EXPECT_EQ(image.size(), cv::Size(kWidth, kHeight));
+    for (cv::Mat image; capture.read(image); ++read) EXPECT_EQ(image.size(), canvas);
     EXPECT_EQ(read, kFrames);
   }
   fs::remove_all(dir);
