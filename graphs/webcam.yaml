@@ -1,6 +1,8 @@
-# webcam.yaml: live tracking from a V4L2 webcam (/dev/video0), recorded as JSON lines and
+# webcam.yaml: live tracking from a V4L2 webcam (/dev/video0), recorded as JSON lines,
 # streamed to a VTuber app over the VMC protocol (VSeeFace, VNyan, ... listening on
-# 127.0.0.1:39539). Stop with Ctrl-C; unplugging the camera pauses tracking until it is back.
+# 127.0.0.1:39539) and shown with the overlay in a preview window. Stop by closing the window,
+# Esc in it or Ctrl-C; unplugging the camera pauses tracking until it is back. Without a
+# screen ($DISPLAY unset) the preview shows nothing and the rest runs.
 #
 #   build/dde run graphs/webcam.yaml
 #   build/dde run graphs/webcam.yaml --set camera.device=/dev/video2 --set vmc.port=39540
@@ -18,6 +20,8 @@ nodes:
   - {name: smooth, type: OneEuroFilter}
   - {name: record, type: JsonlRecorder, params: {path: out/webcam.jsonl}}
   - {name: vmc, type: VmcSender, params: {host: 127.0.0.1, port: 39539}}
+  - {name: overlay, type: Overlay}                              # the tracking drawn beside the frame
+  - {name: preview, type: Preview, params: {title: dde webcam}} # close it or press Esc to stop
 edges:
   - camera.FRAME -> detect.FRAME
   - camera.FRAME -> start.FRAME
@@ -35,3 +39,6 @@ edges:
   - select.TRACKS -> smooth.TRACKS
   - smooth.TRACKS -> record.TRACKS
   - smooth.TRACKS -> vmc.TRACKS
+  - camera.FRAME -> overlay.FRAME
+  - smooth.TRACKS -> overlay.TRACKS
+  - overlay.FRAME -> preview.FRAME

@@ -25,6 +25,7 @@ packages=(
   libopencv-dev opencv-data liblbfgspp-dev liblo-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libdlib-dev libdlib-data clang-14 libclang-rt-14-dev zlib1g-dev
+  xvfb libx11-dev
 )
 missing=()
 for package in "${packages[@]}"; do

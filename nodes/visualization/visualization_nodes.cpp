@@ -7,7 +7,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
-#include <opencv2/highgui.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <spdlog/spdlog.h>
@@ -17,6 +16,7 @@
 #include "nodes/types/face_track.h"
 #include "nodes/visualization/avatar_renderer.h"
 #include "nodes/visualization/overlay_drawer.h"
+#include "nodes/visualization/preview_window.h"
 
 namespace dde::visualization {
 namespace {
@@ -108,7 +108,7 @@ class OverlayNode : public Node {
                             "where the blendshape panel goes, never over a face: beside (a strip right of the frame, "
                             "a wider picture) or away (inside the frame, in a corner clear of the faces; left out when none is)")
         .choices({"beside", "away"})
-        .param<bool>("window", false, "show the frames in a window (only when $DISPLAY is set)")
+        .param<bool>("window", false, "show the frames in a window (only when $DISPLAY is set; the Preview node also ends the run when it is closed)")
         .param<std::string>("face_model", "", "the face model file; empty: the one dde model build wrote");
   }
   void open(const NodeParams& params) override {
@@ -139,15 +139,12 @@ class OverlayNode : public Node {
     static const tracking::FaceTracks kNone;
     drawer_->draw(out.image, ctx.has("TRACKS") ? ctx.get<tracking::FaceTracks>("TRACKS") : kNone, fps_);
     if (!path_.empty()) write(out.image);
-    if (window_) {
-      cv::imshow("dde " + nodeName_, out.image);
-      cv::waitKey(1);
-    }
+    if (window_) PreviewWindows::instance().show("dde " + nodeName_, out.image);
     ctx.emit("FRAME", std::move(out));
   }
   void close() override {
     writer_.release();
-    if (window_) cv::destroyWindow("dde " + nodeName_);
+    if (window_) PreviewWindows::instance().close("dde " + nodeName_);
     window_ = false;
   }
 
