@@ -6,8 +6,9 @@
 //        landmark measure, the fitted e of the shapes that should explain it, and how much of
 //        the landmarks' motion the displacements D carry instead of e, per sparsity prior w_s
 //   build/expression_study photos ... --identity-prior S   the same with the fits' identity prior × S
-//   build/expression_study fits CACHE   per expression weight, its median, mean and 75th percentile
-//        over a fit cache's faces (what the regressor is trained to reproduce)
+//   build/expression_study fits CACHE [--csv OUT.csv]   per expression weight, its median, mean and
+//        75th percentile over a fit cache's faces (what the regressor is trained to reproduce);
+//        --csv also writes every face's weights (name, mirrored, one column per expression)
 //   build/expression_study clip VIDEO OUT.csv [--model FILE] [--reg W] [--tm W] [--reg-e W] [--tm-e W]
 //        [--sparsity W] [--noise F]
 //        the tracker's DDE loop (mean
@@ -220,7 +221,7 @@ int run_clip(const std::string& video, const std::string& out, const std::string
 
 // Per expression weight, its distribution over a fit cache's faces: the regressor learns their
 // conditional mean, so a weight whose mean lies far above its median comes out on calm faces.
-int run_fits(const std::string& file) {
+int run_fits(const std::string& file, const std::string& csv) {
   const auto cache = fitting::loadFitCache(file);
   const face::FaceModel model = face::FaceModel::load(face::defaultModelPath());
   if (cache.faces.empty() || cache.expressionCount != model.expressionCount())
@@ -235,13 +236,27 @@ int run_fits(const std::string& file) {
     const double mean = std::accumulate(v.begin(), v.end(), 0.0) / v.size();
     std::printf("  %-18s %.3f / %.3f / %.3f\n", model.expressionNames()[j].c_str(), v[v.size() / 2], mean, v[3 * v.size() / 4]);
   }
+  if (csv.empty()) return 0;
+  std::FILE* out = std::fopen(csv.c_str(), "w");
+  if (!out) throw std::runtime_error("cannot write " + csv);
+  std::fprintf(out, "name,mirrored");
+  for (const auto& name : model.expressionNames()) std::fprintf(out, ",%s", name.c_str());
+  std::fprintf(out, "\n");
+  for (const auto& f : cache.faces) {
+    std::fprintf(out, "%s,%d", f.name.c_str(), f.mirrored ? 1 : 0);
+    for (int j = 0; j < cache.expressionCount; ++j) std::fprintf(out, ",%.4f", f.expression[j]);
+    std::fprintf(out, "\n");
+  }
+  std::fclose(out);
+  std::printf("wrote every face's expression weights to %s\n", csv.c_str());
   return 0;
 }
 
 int main(int argc, char** argv) {
   try {
     const std::vector<std::string> args(argv + 1, argv + argc);
-    if (args.size() == 2 && args[0] == "fits") return run_fits(args[1]);
+    if (args.size() == 2 && args[0] == "fits") return run_fits(args[1], "");
+    if (args.size() == 4 && args[0] == "fits" && args[2] == "--csv") return run_fits(args[1], args[3]);
     if (!args.empty() && args[0] == "photos") {
       std::vector<double> sparsities;
       double identityPrior = 1;
@@ -269,7 +284,7 @@ int main(int argc, char** argv) {
       }
       return run_clip(args[1], args[2], model, options);
     }
-    std::cerr << "usage: expression_study photos [--sparsity W ...] [--identity-prior S] | fits CACHE | clip VIDEO OUT.csv [--model FILE] [--reg W] "
+    std::cerr << "usage: expression_study photos [--sparsity W ...] [--identity-prior S] | fits CACHE [--csv OUT.csv] | clip VIDEO OUT.csv [--model FILE] [--reg W] "
                  "[--tm W] [--reg-e W] [--tm-e W] [--sparsity W] [--noise F]\n";
     return 2;
   } catch (const std::exception& error) {

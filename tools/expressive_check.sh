@@ -5,9 +5,10 @@
 # `dde compare` (the sample clips). Extra arguments go to every `dde run`, e.g. another model:
 #
 #   tools/expressive_check.sh OUT_DIR [--set regress.model=build/dde_teacher.bin ...]
+#   GRAPH=my_graph.yaml tools/expressive_check.sh OUT_DIR     # another graph with the same node names
 set -euo pipefail
 cd "$(dirname "$0")/.."
-[[ $# -ge 1 && $1 != -* ]] || { sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+[[ $# -ge 1 && $1 != -* ]] || { sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 out=$1; shift
 data=${DDE_DATA_DIR:-../shared/data}
 scorer=$data/../tools/score_expr_set.py
@@ -16,7 +17,7 @@ scorer=$data/../tools/score_expr_set.py
 /usr/bin/python3 -c "import numpy" 2>/dev/null || { echo "expressive_check.sh: the scorer needs NumPy (apt-get install python3-numpy)" >&2; exit 1; }
 mkdir -p "$out"
 run() {  # CLIP NAME
-  build/dde run graphs/video.yaml --set source.path="$1" --set record.path="$out/$2.jsonl" \
+  build/dde run "${GRAPH:-graphs/video.yaml}" --set source.path="$1" --set record.path="$out/$2.jsonl" \
     --set csv.path="$out/$2.csv" --set overlay.path="$out/$2.mp4" --set feedback_delay=4 "${@:3}" > "$out/$2.log" 2>&1 ||
     { echo "expressive_check.sh: dde run failed on $1 (see $out/$2.log)" >&2; exit 1; }
 }

@@ -23,6 +23,7 @@
 #include "nodes/regression/landmark_model_2d.h"
 #include "tools/dde/args.h"
 #include "tools/dde/command.h"
+#include "tools/dde/teacher_labels.h"
 
 namespace {
 
@@ -35,6 +36,13 @@ struct MethodResult {
   std::vector<std::optional<double>> errors;
   double seconds = 0;
   int runs = 0;
+  std::vector<dataset::Landmarks> predicted, truth;  // the faces with a prediction
+
+  void add(const regression::Points2d& prediction, const regression::Points2d& labelled) {
+    errors.push_back(regression::normalisedMeanError(prediction, labelled));
+    predicted.push_back(prediction);
+    truth.push_back(labelled);
+  }
 };
 
 // The option's value, or its declared default; −1 when it has neither.
@@ -201,7 +209,7 @@ int runEval(const std::vector<std::string>& args) {
           passes > 1 ? model.predictReboxed(gray, *box, passes, guesses) : model.predict(gray, *box, guesses, stages);
       mine.seconds += std::chrono::duration<double>(Clock::now() - begin).count();
       ++mine.runs;
-      mine.errors.push_back(regression::normalisedMeanError(predicted, truth));
+      mine.add(predicted, truth);
       regression::Points2d written = predicted;
       if (ddeModel) {
         const auto ddeBegin = Clock::now();
@@ -216,7 +224,7 @@ int runEval(const std::vector<std::string>& args) {
         written = result.landmarks.transpose();
         dde3d.seconds += std::chrono::duration<double>(Clock::now() - ddeBegin).count();
         ++dde3d.runs;
-        dde3d.errors.push_back(regression::normalisedMeanError(written, truth));
+        dde3d.add(written, truth);
       }
       const fs::path file = (outDir / (face.name + ".pts")).lexically_normal();
       if (file.lexically_relative(outDir.lexically_normal()).string().starts_with(".."))
@@ -238,7 +246,7 @@ int runEval(const std::vector<std::string>& args) {
       const auto predicted = peer.predict(gray, *peerBox);
       result.seconds += std::chrono::duration<double>(Clock::now() - begin).count();
       ++result.runs;
-      result.errors.push_back(regression::normalisedMeanError(predicted, truth));
+      result.add(predicted, truth);
     };
     if (dlibTrained) peerOnSameBox(*dlibTrained, dlibSameFaces);
     if (dlib) {
@@ -248,7 +256,7 @@ int runEval(const std::vector<std::string>& args) {
       if (auto ownBest = detection::bestOverlapping(own, labelBox)) {
         const cv::Rect2d* ownBox = &ownBest->box;
         const auto begin = Clock::now();
-        dlibOwn.errors.push_back(regression::normalisedMeanError(dlib->predict(gray, *ownBox), truth));
+        dlibOwn.add(dlib->predict(gray, *ownBox), truth);
         dlibOwn.seconds += std::chrono::duration<double>(Clock::now() - begin).count();
         ++dlibOwn.runs;
       } else {
@@ -274,6 +282,18 @@ int runEval(const std::vector<std::string>& args) {
   if (dlib) {
     printRow(dlibSame);
     printRow(dlibOwn);
+  }
+  std::printf("\nby region, mean point error / outer-eye-corner distance over the detected faces:\n%-34s", "method");
+  for (int r = 0; r < teacher::kRegionCount; ++r) std::printf(" %7s", teacher::regionName(static_cast<teacher::Region>(r)));
+  std::printf("\n");
+  for (const MethodResult* method : {&mine, &dde3d, &dlibSameFaces, &dlibSame, &dlibOwn}) {
+    if (method->predicted.empty()) continue;
+    const auto regions = teacher::regionErrors(method->predicted, method->truth);
+    std::printf("%-34s", method->label.c_str());
+    for (double e : regions.region) std::printf(" %6.2f%%", 100 * e);
+    std::printf("\n");
+  }
+  if (dlib) {
     std::printf("note: dlib's model was trained on 300-W, which includes these images, so its figures are optimistic;\n"
                 "      it expects dlib-HOG-detector boxes, so 'same box' rows are off its convention and the\n"
                 "      'own HOG detector' row is its fair variant (mean/median NME over detected faces only).\n");

@@ -111,7 +111,7 @@ int runMap(const std::vector<std::string>& args) {
   parser.option("faces", "DIR", "the labelled photos (default: $DDE_DATA_DIR/faces)");
   parser.option("mediapipe", "DIR", "MediaPipe's IMAGE-mode output on them (default: $DDE_DATA_DIR/ref/mediapipe/faces)");
   parser.option("model", "FILE", "the 2D regressor, the second teacher", "models/cpr2d.bin");
-  parser.option("neighbours", "N", "mesh vertices per point (16: 3.48% / 3.20%, 32: 3.45% / 3.19% on the validation photos)", "32");
+  parser.option("neighbours", "N", "mesh vertices per point (labels on the validation photos: 16 3.48% mean, 32 3.45%, 48 3.43%)", "16");
   parser.option("out", "FILE", "the recipe to write", kDefaultRecipe);
   if (auto status = parser.parse(args)) return *status;
   const fs::path facesDir = parser.has("faces") ? fs::path(parser.get("faces")) : dataDir() / "faces";
