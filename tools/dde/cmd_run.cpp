@@ -3,6 +3,7 @@
 // Ctrl-C stops it cleanly (a second Ctrl-C kills it), as does a node that asks (a preview
 // window closed). At the end a summary: frames, fps, the frames with a face and their mean
 // confidence (from the faces the last output of the graph gets), the files written.
+// `--summary FILE` also writes them as one JSON object, for `dde batch` (cmd_batch.cpp).
 #include <unistd.h>
 
 #include <atomic>
@@ -12,6 +13,7 @@
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <mutex>
@@ -81,6 +83,40 @@ std::string filesWritten(const dde::GraphSpec& graph) {
   return out;
 }
 
+// `"text"` as a JSON string.
+std::string jsonString(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') out += '\\', out += c;
+    else if (c == '\n') out += "\\n";
+    else if (static_cast<unsigned char>(c) < 0x20) out += ' ';
+    else out += c;
+  }
+  return out + "\"";
+}
+
+// --summary: the run's outcome as one JSON object, written to FILE.tmp and renamed, so a
+// reader finds the whole object or none. False when it cannot be written.
+bool writeSummary(const std::string& file, const dde::RunResult& result, const FaceCounts& faces, bool counted) {
+  char numbers[256];
+  std::snprintf(numbers, sizeof numbers, "{\"ok\": %s, \"stopped\": %s, \"frames\": %lld, \"seconds\": %.3f, \"fps\": %.2f, ",
+                result.ok ? "true" : "false", result.stopped ? "true" : "false", static_cast<long long>(result.frames),
+                result.seconds, result.seconds > 0 ? result.frames / result.seconds : 0.0);
+  std::string json = numbers;
+  json += "\"faces_found\": " + (counted ? std::to_string(faces.withFace.load()) : std::string("null"));
+  json += ", \"error\": " + (result.ok ? std::string("null") : jsonString(result.error));
+  json += ", \"stop_reason\": " + (result.stopped ? jsonString(result.stopReason.empty() ? "Ctrl-C" : result.stopReason) : "null");
+  json += "}\n";
+  const std::string temporary = file + ".tmp";
+  std::FILE* out = std::fopen(temporary.c_str(), "w");
+  if (!out) return false;
+  const bool written = std::fwrite(json.data(), 1, json.size(), out) == json.size();
+  if (std::fclose(out) != 0 || !written) return false;
+  std::error_code error;
+  std::filesystem::rename(temporary, file, error);
+  return !error;
+}
+
 int runRun(const std::vector<std::string>& args) {
   dde::cli::ArgParser parser("dde run",
                              "Validate a YAML graph and run it until its source ends, with a progress line on\n"
@@ -93,6 +129,8 @@ int runRun(const std::vector<std::string>& args) {
   parser.flag("stats", "print per-node statistics (packets, drops, process time p50/p99) at the end");
   parser.flag("quiet", "no progress line (the summary at the end stays)");
   parser.option("progress-every", "SECONDS", "when stderr is not a terminal, a progress line every SECONDS (default 5)");
+  parser.option("summary", "FILE", "also write the outcome to FILE as one JSON object (ok, stopped, frames, seconds, fps, "
+                "faces_found, error, stop_reason)");
   if (auto status = parser.parse(args)) return *status;
   const bool quiet = parser.has("quiet");
   double every = 5;
@@ -166,6 +204,12 @@ int runRun(const std::vector<std::string>& args) {
   }
 
   if (parser.has("stats")) std::cerr << dde::formatStats(result.stats);
+  // A summary that cannot be written fails the run; its sentence comes before the run's own
+  // error, which is the one to read last.
+  std::string summaryError;
+  if (parser.has("summary") && !writeSummary(parser.get("summary"), result, faces, counted != nullptr))
+    summaryError = "dde run: cannot write the summary " + parser.get("summary") + ": " + std::strerror(errno) + "\n";
+  if (!result.ok) std::cerr << summaryError;
   char summary[160];
   std::snprintf(summary, sizeof summary, "%lld frames in %.2f s", static_cast<long long>(result.frames), result.seconds);
   if (!result.ok) {
@@ -192,6 +236,10 @@ int runRun(const std::vector<std::string>& args) {
   std::cerr << "dde run: " << line << "\n";
   const std::string files = filesWritten(loaded.graph);
   if (!files.empty()) std::cerr << "dde run: wrote " << files << "\n";
+  if (!summaryError.empty()) {
+    std::cerr << summaryError;
+    return 1;
+  }
   return 0;
 }
 
