@@ -5,6 +5,7 @@
 //   dde label clips   label every kept frame of the clips a config names (models/teacher.yaml)
 //                     as NAME.jpg + NAME.pts + index.tsv (the layout `dde fit` and `dde train`
 //                     read) and a confidence per point
+//   dde label video   the same for one clip and its MediaPipe CSV
 //   dde label images  the same for a folder of photos MediaPipe ran on in IMAGE mode
 #include <algorithm>
 #include <cstdio>
@@ -263,12 +264,39 @@ class LabelWriter {
   std::ofstream index_, confidence_;
 };
 
+struct LabelCount {
+  int written = 0, skipped = 0;
+};
+
+// Labels every `every`-th frame of VIDEO that MediaPipe's VIDEO-mode CSV has a face on (its face 0).
+LabelCount labelVideo(const fs::path& video, const fs::path& reference, const fs::path& folder, const std::string& source,
+                      int every, double faceSize, double minConfidence, const teacher::Recipe& recipe,
+                      const regression::LandmarkModel2d& regressor) {
+  std::map<std::int64_t, mediapipe::MeshPoints> meshes;
+  for (auto& row : mediapipe::readTable(reference.string()).rows)
+    if (row.face == 0 && row.frame % every == 0) meshes[row.frame] = std::move(row.points);
+  cv::VideoCapture capture(video.string());
+  if (!capture.isOpened()) throw std::runtime_error("cannot open the clip " + video.string());
+  LabelWriter writer(folder, recipe, regressor, faceSize, minConfidence);
+  LabelCount count;
+  cv::Mat frame;
+  for (std::int64_t index = 0; capture.read(frame); ++index) {
+    const auto mesh = meshes.find(index);
+    if (mesh == meshes.end()) continue;
+    char name[24];
+    std::snprintf(name, sizeof name, "%05lld", static_cast<long long>(index));
+    (writer.write(name, source, frame, mesh->second) ? count.written : count.skipped)++;
+  }
+  writer.finish();
+  return count;
+}
+
 int runClips(const std::vector<std::string>& args) {
   cli::ArgParser parser("dde label clips",
                         "Label the training clips of the config with the teachers (the recipe of `dde label map` on "
                         "MediaPipe's VIDEO-mode mesh, $DDE_DATA_DIR/ref/mediapipe/expressive/FOLDER__CLIP.csv.gz): every "
                         "`every`-th frame with a face becomes OUT/FOLDER__CLIP/FRAME.jpg + .pts beside index.tsv and "
-                        "confidence.tsv. The config's check clips are never labelled.");
+                        "confidence.tsv. The config's check clips are never labelled; a clip already labelled is skipped.");
   parser.option("config", "FILE", "which clips, how often, how large", "models/teacher.yaml");
   parser.option("teacher", "FILE", "the recipe of `dde label map`", kDefaultRecipe);
   parser.option("model", "FILE", "the 2D regressor, the second teacher", "models/cpr2d.bin");
@@ -278,39 +306,62 @@ int runClips(const std::vector<std::string>& args) {
   const auto recipe = teacher::loadRecipe(parser.get("teacher"));
   const auto regressor = regression::LandmarkModel2d::load(parser.get("model"));
   const fs::path out = parser.get("out");
-  int written = 0, skipped = 0;
+  LabelCount total;
   for (std::size_t c = 0; c < settings.train.size(); ++c) {
     const std::string& clip = settings.train[c];
-    const fs::path video = dataDir() / "expressive" / clip;
-    const fs::path reference = dataDir() / "ref/mediapipe/expressive" / (teacher::clipKey(clip) + ".csv.gz");
     const fs::path folder = out / teacher::clipKey(clip);
     if (fs::exists(folder / "index.tsv")) {
       std::fprintf(stderr, "dde label clips: [%zu/%zu] %s already labelled (%s)\n", c + 1, settings.train.size(), clip.c_str(),
                    folder.c_str());
       continue;
     }
-    std::map<std::int64_t, mediapipe::MeshPoints> meshes;
-    for (auto& row : mediapipe::readTable(reference.string()).rows)
-      if (row.face == 0 && row.frame % settings.every == 0) meshes[row.frame] = std::move(row.points);
-    cv::VideoCapture capture(video.string());
-    if (!capture.isOpened()) throw std::runtime_error("cannot open the clip " + video.string());
-    LabelWriter writer(folder, recipe, regressor, settings.faceSize, settings.minConfidence);
-    int clipWritten = 0, clipSkipped = 0;
-    cv::Mat frame;
-    for (std::int64_t index = 0; capture.read(frame); ++index) {
-      const auto mesh = meshes.find(index);
-      if (mesh == meshes.end()) continue;
-      char name[16];
-      std::snprintf(name, sizeof name, "%05lld", static_cast<long long>(index));
-      (writer.write(name, clip, frame, mesh->second) ? clipWritten : clipSkipped)++;
-    }
-    writer.finish();
-    written += clipWritten, skipped += clipSkipped;
+    const auto count = labelVideo(dataDir() / "expressive" / clip,
+                                  dataDir() / "ref/mediapipe/expressive" / (teacher::clipKey(clip) + ".csv.gz"), folder, clip,
+                                  settings.every, settings.faceSize, settings.minConfidence, recipe, regressor);
+    total.written += count.written, total.skipped += count.skipped;
     std::fprintf(stderr, "dde label clips: [%zu/%zu] %s: %d frames labelled, %d left out\n", c + 1, settings.train.size(),
-                 clip.c_str(), clipWritten, clipSkipped);
+                 clip.c_str(), count.written, count.skipped);
   }
-  std::printf("labelled %d frames of %zu clips into %s (%d left out: the teachers disagree or the face is tiny)\n", written,
-              settings.train.size(), out.c_str(), skipped);
+  std::printf("labelled %d frames of %zu clips into %s (%d left out: the teachers disagree or the face is tiny)\n",
+              total.written, settings.train.size(), out.c_str(), total.skipped);
+  return 0;
+}
+
+int runVideo(const std::vector<std::string>& args) {
+  cli::ArgParser parser("dde label video",
+                        "Label one clip with the teachers: every `--every`-th frame MediaPipe found a face on (its CSV from "
+                        "../shared/tools/mediapipe/reference.sh CLIP OUT.csv) becomes OUT/FRAME.jpg + .pts beside "
+                        "index.tsv and confidence.tsv.");
+  parser.positional("CLIP", "the video file");
+  parser.option("mediapipe", "CSV", "MediaPipe's VIDEO-mode CSV of the clip (.csv or .csv.gz)");
+  parser.option("out", "DIR", "where the labelled frames go");
+  parser.option("every", "N", "label every N-th frame", "1");
+  parser.option("face-size", "PIXELS", "crops are downscaled so the landmark box is at most this large", "220");
+  parser.option("teacher", "FILE", "the recipe of `dde label map`", kDefaultRecipe);
+  parser.option("model", "FILE", "the 2D regressor, the second teacher", "models/cpr2d.bin");
+  if (auto status = parser.parse(args)) return *status;
+  for (const char* required : {"mediapipe", "out"})
+    if (!parser.has(required)) {
+      std::cerr << "dde label video: missing option --" << required << " (see 'dde label video --help')\n";
+      return 2;
+    }
+  int every = 0;
+  double faceSize = 0;
+  try {
+    every = std::stoi(parser.get("every"));
+    faceSize = std::stod(parser.get("face-size"));
+  } catch (const std::exception&) {
+  }
+  if (every < 1 || faceSize < 32) {
+    std::cerr << "dde label video: --every expects an integer of at least 1 and --face-size a number of at least 32\n";
+    return 2;
+  }
+  const auto recipe = teacher::loadRecipe(parser.get("teacher"));
+  const auto regressor = regression::LandmarkModel2d::load(parser.get("model"));
+  const auto count = labelVideo(parser.get("CLIP"), parser.get("mediapipe"), parser.get("out"), parser.get("CLIP"), every,
+                                faceSize, 0.2, recipe, regressor);
+  std::printf("labelled %d frames of %s into %s (%d left out: the teachers disagree or the face is tiny)\n", count.written,
+              parser.get("CLIP").c_str(), parser.get("out").c_str(), count.skipped);
   return 0;
 }
 
@@ -352,9 +403,10 @@ int runImages(const std::vector<std::string>& args) {
 
 int runLabel(const std::vector<std::string>& args) {
   const std::string usage =
-      "usage: dde label map|clips|images [options]   (dde label ACTION --help)\n"
+      "usage: dde label map|clips|video|images [options]   (dde label ACTION --help)\n"
       "  map     learn MediaPipe's mesh -> 68-point map on the labelled photos and measure the teachers\n"
       "  clips   label the training clips of models/teacher.yaml\n"
+      "  video   label one clip MediaPipe ran on\n"
       "  images  label a folder of photos MediaPipe ran on\n";
   if (args.empty() || args[0] == "--help" || args[0] == "-h") {
     std::cout << usage;
@@ -363,6 +415,7 @@ int runLabel(const std::vector<std::string>& args) {
   const std::vector<std::string> rest(args.begin() + 1, args.end());
   if (args[0] == "map") return runMap(rest);
   if (args[0] == "clips") return runClips(rest);
+  if (args[0] == "video") return runVideo(rest);
   if (args[0] == "images") return runImages(rest);
   std::cerr << "dde label: unknown action '" << args[0] << "'\n" << usage;
   return 2;
