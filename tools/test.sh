@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the project twice and runs the whole test suite on each build:
-# once normally (build/), once with AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/);
+# once normally (build/, then the Slurm array test: tools/slurm_test.sh), once with
+# AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/);
 # then runs the fuzzers (tools/fuzz.sh) and the ThreadSanitizer tests (tools/tsan.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -8,6 +9,9 @@ jobs=$(nproc)
 
 tools/setup.sh build
 ctest --test-dir build --output-on-failure -j "$jobs"
+# The Slurm job array (docs/cluster.md) on a single-node Slurm of this machine's own, against
+# dde batch on the same three short clips (~25 s).
+tools/slurm_test.sh
 
 tools/setup.sh --sanitize build-asan
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

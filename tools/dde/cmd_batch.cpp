@@ -393,7 +393,7 @@ int runBatch(const std::vector<std::string>& rawArgs) {
       "OUT/manifest.jsonl gets one JSON line per file and run (file, folder, status done|failed|\n"
       "skipped, frames, fps, seconds, faces_found, error); a failed file's log is kept as\n"
       "OUT/.<stem>.failed.log. Ctrl-C stops the children and removes their partial folders.\n"
-      "Exit status: 0 when every file is done, 1 when any failed, 2 bad usage, 130 stopped.\n"
+      "Exit status: 0 when every file is done, 1 when any failed, 2 bad usage, 130 Ctrl-C (143 SIGTERM).\n"
       "To spread the files over a Slurm cluster or SSH hosts, see --plan and docs/cluster.md.");
   parser.positional("GRAPH", "the YAML graph file (e.g. graphs/video.yaml)");
   parser.option("inputs", "DIR|GLOB|FILE",
