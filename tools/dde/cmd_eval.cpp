@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "framework/progress.h"
 #include "nodes/dataset/dataset.h"
 #include "nodes/detection/face_detector.h"
 #include "nodes/face_model/face_model.h"
@@ -180,6 +181,7 @@ int runEval(const std::vector<std::string>& args) {
                         {}, 0, 0};
   MethodResult dlibOwn{"dlib ERT (own HOG detector box)", {}, 0, 0};
   MethodResult dlibSameFaces{"dlib ERT trainer, our train split", {}, 0, 0};
+  const auto evalStart = Clock::now();
   for (std::size_t i = 0; i < faces.size(); ++i) {
     const auto& face = faces[i];
     const cv::Mat colour = cv::imread(face.image.string(), cv::IMREAD_COLOR);
@@ -263,7 +265,11 @@ int runEval(const std::vector<std::string>& args) {
         dlibOwn.errors.push_back(std::nullopt);
       }
     }
-    if ((i + 1) % 25 == 0 || i + 1 == faces.size()) std::fprintf(stderr, "\r[eval] %zu/%zu faces", i + 1, faces.size());
+    if ((i + 1) % 25 == 0 || i + 1 == faces.size()) {
+      const double seconds = std::chrono::duration<double>(Clock::now() - evalStart).count();
+      std::fprintf(stderr, "\r[eval] %zu/%zu faces, %.1f faces/s, ETA %s ", i + 1, faces.size(), (i + 1) / seconds,
+                   formatDuration(seconds / (i + 1) * (faces.size() - i - 1)).c_str());
+    }
   }
   std::fprintf(stderr, "\n");
 
