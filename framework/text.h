@@ -21,4 +21,7 @@ std::string didYouMean(std::string_view word, const std::vector<std::string>& ca
 
 std::string join(const std::vector<std::string>& items, std::string_view separator);
 
+// TEXT as a JSON string literal, quotes included (control characters other than \n become spaces).
+std::string jsonString(std::string_view text);
+
 }  // namespace dde::text

@@ -288,7 +288,7 @@ TEST_F(BatchTest, BadInputGetsOneSentenceEach) {
 }
 
 // A disk that fills mid-file (a 200 kB tmpfs, so root only): the file fails with the
-// recorder's sentence and nothing is left under a final name.
+// sentence of the recorder that met it and nothing is left under a final name.
 TEST_F(BatchTest, AFullDiskFailsTheFileAndLeavesNothingHalfWritten) {
   const fs::path small = root_ / "small";
   fs::create_directories(small);
@@ -302,8 +302,10 @@ TEST_F(BatchTest, AFullDiskFailsTheFileAndLeavesNothingHalfWritten) {
   const bool partial = fs::exists(out / ".a.partial");
   ::umount(small.c_str());
   EXPECT_EQ(result.status, 1) << result.err;
-  EXPECT_NE(result.err.find("cannot write recording " + (out / ".a.partial" / "tracks.jsonl").string() + " after "),
-            std::string::npos)
+  // Whichever recorder meets the full disk first (the JSON lines or the CSV) names its file.
+  const std::string partialFolder = (out / ".a.partial").string() + "/tracks.";
+  EXPECT_TRUE(result.err.find("cannot write recording " + partialFolder + "jsonl after ") != std::string::npos ||
+              result.err.find("cannot write CSV " + partialFolder + "csv after ") != std::string::npos)
       << result.err;
   EXPECT_NE(result.err.find("No space left on device"), std::string::npos) << result.err;
   EXPECT_EQ(names, std::vector<std::string>{});

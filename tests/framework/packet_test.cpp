@@ -73,6 +73,12 @@ TEST(Params, NodeParamsReadByTypeAndRejectUndeclaredKeys) {
   EXPECT_THROW((void)params.get<int>("missing"), std::invalid_argument);
 }
 
+TEST(Text, JsonStringEscapesQuotesBackslashesAndControlCharacters) {
+  EXPECT_EQ(dde::text::jsonString("plain"), "\"plain\"");
+  EXPECT_EQ(dde::text::jsonString("a \"b\" c\\d"), "\"a \\\"b\\\" c\\\\d\"");
+  EXPECT_EQ(dde::text::jsonString("line\nnext\ttab"), "\"line\\nnext tab\"");
+}
+
 TEST(Text, NamingRulesAndDidYouMean) {
   EXPECT_TRUE(text::isUpperCamel("PassThrough"));
   EXPECT_FALSE(text::isUpperCamel("pass_through"));

@@ -44,6 +44,7 @@
 
 #include "framework/graph.h"
 #include "framework/progress.h"
+#include "framework/text.h"
 #include "tools/dde/args.h"
 #include "tools/dde/command.h"
 
@@ -57,17 +58,6 @@ extern "C" void onStopSignal(int signal) { stopSignal.store(signal); }
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-std::string jsonString(const std::string& text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    if (c == '"' || c == '\\') out += '\\', out += c;
-    else if (c == '\n') out += "\\n";
-    else if (static_cast<unsigned char>(c) < 0x20) out += ' ';
-    else out += c;
-  }
-  return out + "\"";
 }
 
 // One input and what became of it: a manifest line.
@@ -85,11 +75,11 @@ struct Record {
     char numbers[160];
     std::snprintf(numbers, sizeof numbers, ", \"frames\": %lld, \"fps\": %.2f, \"seconds\": %.2f",
                   static_cast<long long>(frames), fps, seconds);
-    std::string line = "{\"file\": " + jsonString(file) + ", \"folder\": " + jsonString(folder) +
-                       ", \"status\": " + jsonString(status) + numbers;
+    std::string line = "{\"file\": " + dde::text::jsonString(file) + ", \"folder\": " + dde::text::jsonString(folder) +
+                       ", \"status\": " + dde::text::jsonString(status) + numbers;
     line += ", \"faces_found\": " + (facesFound < 0 ? std::string("null") : std::to_string(facesFound));
-    line += ", \"error\": " + (error.empty() ? std::string("null") : jsonString(error));
-    if (!log.empty()) line += ", \"log\": " + jsonString(log);
+    line += ", \"error\": " + (error.empty() ? std::string("null") : dde::text::jsonString(error));
+    if (!log.empty()) line += ", \"log\": " + dde::text::jsonString(log);
     return line + "}";
   }
 };

@@ -23,6 +23,7 @@
 #include "framework/progress.h"
 #include "framework/runtime.h"
 #include "nodes/types/face_track.h"
+#include "framework/text.h"
 #include "tools/dde/args.h"
 #include "tools/dde/command.h"
 
@@ -83,18 +84,6 @@ std::string filesWritten(const dde::GraphSpec& graph) {
   return out;
 }
 
-// `"text"` as a JSON string.
-std::string jsonString(const std::string& text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    if (c == '"' || c == '\\') out += '\\', out += c;
-    else if (c == '\n') out += "\\n";
-    else if (static_cast<unsigned char>(c) < 0x20) out += ' ';
-    else out += c;
-  }
-  return out + "\"";
-}
-
 // --summary: the run's outcome as one JSON object, written to FILE.tmp and renamed, so a
 // reader finds the whole object or none. False when it cannot be written.
 bool writeSummary(const std::string& file, const dde::RunResult& result, const FaceCounts& faces, bool counted) {
@@ -104,8 +93,8 @@ bool writeSummary(const std::string& file, const dde::RunResult& result, const F
                 result.seconds, result.seconds > 0 ? result.frames / result.seconds : 0.0);
   std::string json = numbers;
   json += "\"faces_found\": " + (counted ? std::to_string(faces.withFace.load()) : std::string("null"));
-  json += ", \"error\": " + (result.ok ? std::string("null") : jsonString(result.error));
-  json += ", \"stop_reason\": " + (result.stopped ? jsonString(result.stopReason.empty() ? "Ctrl-C" : result.stopReason) : "null");
+  json += ", \"error\": " + (result.ok ? std::string("null") : dde::text::jsonString(result.error));
+  json += ", \"stop_reason\": " + (result.stopped ? dde::text::jsonString(result.stopReason.empty() ? "Ctrl-C" : result.stopReason) : "null");
   json += "}\n";
   const std::string temporary = file + ".tmp";
   std::FILE* out = std::fopen(temporary.c_str(), "w");
