@@ -1,13 +1,13 @@
 // The JSON-lines recording format: one object per frame, one line each.
 //
-//   {"frame": 12, "time": 0.48, "faces": [{"id": 0, "user": 0, "landmarks": [[x, y], ... 68],
+//   {"frame": 12, "time": 0.48, "faces": [{"id": 0, "user": 1, "landmarks": [[x, y], ... 68],
 //    "rotation": [w, x, y, z], "translation": [x, y, z], "focal": 612.5,
 //    "blendshapes": {"eyeBlinkLeft": 0.02, ... 52 ARKit names}, "confidence": 0.99, "keyframe": false,
 //    "leftEye": {"found": true, "pupil": [x, y], "yaw": 0.05, "pitch": -0.1, "opening": 0.31},
 //    "rightEye": {"found": true, "pupil": [x, y], "yaw": 0.04, "pitch": -0.1, "opening": 0.29}}]}
 //
 // "faces" is empty on frames where no face is tracked. "id" is the track's, "user" the identity's
-// it is adapted for: a track whose person changes (Fig. 8) keeps its id and gets a new user.
+// it is adapted for (users count from 1): a track whose person changes (Fig. 8) keeps its id and gets a new user.
 // "confidence" is how sure the tracker is that it is a face, in [0, 1] (FaceTrack::confidence).
 // "leftEye" and "rightEye" are the subject's eyes (tracking::EyeGaze): the pupil in image
 // pixels, yaw and pitch in radians relative to the head (yaw > 0 towards the subject's left,
