@@ -3,7 +3,7 @@ add_library(dde_framework STATIC
   binary_io.cpp paths.cpp packet.cpp params.cpp text.cpp node.cpp graph_loader.cpp dot.cpp runtime.cpp stats.cpp progress.cpp
   testing/node_runner.cpp)
 target_include_directories(dde_framework PUBLIC ${CMAKE_SOURCE_DIR})
-target_compile_definitions(dde_framework PRIVATE DDE_DEFAULT_DATA_DIR="${DDE_DEFAULT_DATA_DIR}")
+target_compile_definitions(dde_framework PRIVATE DDE_DEFAULT_DATA_DIR="${DDE_DEFAULT_DATA_DIR}" DDE_SOURCE_ROOT="${CMAKE_SOURCE_DIR}")
 target_link_libraries(dde_framework PUBLIC TBB::tbb yaml-cpp spdlog::spdlog)
 
 # The built-in generic node types (Counter, Sleep, Print, ...): a module like any other, so

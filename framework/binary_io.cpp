@@ -3,6 +3,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "framework/paths.h"
+
 namespace dde {
 
 namespace {
@@ -52,7 +54,7 @@ void writeBinaryFile(const std::filesystem::path& file, const BinaryFormat& form
 
 std::string readBinaryFile(const std::filesystem::path& file, const BinaryFormat& format) {
   const std::string name = file.string();
-  std::ifstream in(file, std::ios::binary);
+  std::ifstream in(findResource(file), std::ios::binary);
   if (!in)
     throw BinaryFileError("cannot open the " + format.name + " " + name + ": it does not exist or cannot be read (" +
                           format.remedy + ")");

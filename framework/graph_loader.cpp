@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "framework/graph.h"
+#include "framework/paths.h"
 #include "framework/text.h"
 
 namespace dde {
@@ -758,7 +759,7 @@ class GraphLoader {
 }  // namespace
 
 GraphLoadResult loadGraph(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
-  return GraphLoader().load(file, overrides);
+  return GraphLoader().load(findResource(file), overrides);
 }
 
 }  // namespace dde

@@ -74,6 +74,11 @@ NodeContract& NodeContract::serial() {
   return *this;
 }
 
+NodeContract& NodeContract::everyFrame() {
+  everyFrame_ = true;
+  return *this;
+}
+
 NodeContract& NodeContract::parallel() {
   concurrency_ = Concurrency::Parallel;
   return *this;

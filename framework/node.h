@@ -48,9 +48,9 @@
 // Every other node is called once per timestamp with the packets of all its inputs at that
 // timestamp (inputs from different nodes are joined by timestamp). Inputs a producer did not
 // fill are empty: ctx.has(TAG) says whether one is present. process() is skipped when all
-// main-path (non-back-edge) inputs are empty. A node emits at most one packet per output per
-// call, stamped with the current timestamp; outputs not emitted reach consumers as empty
-// packets.
+// main-path (non-back-edge) inputs are empty, unless the contract says everyFrame(). A node
+// emits at most one packet per output per call, stamped with the current timestamp; outputs
+// not emitted reach consumers as empty packets.
 //
 // A back edge (YAML `back:`) delivers the latest packet its producer emitted, whatever its
 // timestamp, and never waits: a feedback input may be empty or old. An `async: true` node runs
@@ -113,12 +113,16 @@ class NodeContract {
   NodeContract& choices(std::vector<std::string> values);
   NodeContract& serial();
   NodeContract& parallel();
+  // process() is called for every frame, even one whose main-path inputs are all empty
+  // (a sink that must answer each frame, as AppSink does for the embedding API).
+  NodeContract& everyFrame();
 
   const std::string& summaryText() const { return summary_; }
   const std::vector<PortSpec>& inputs() const { return inputs_; }
   const std::vector<PortSpec>& outputs() const { return outputs_; }
   const std::vector<ParamSpec>& params() const { return params_; }
   Concurrency concurrency() const { return concurrency_; }
+  bool wantsEveryFrame() const { return everyFrame_; }
   bool isSource() const { return inputs_.empty(); }
 
   // Index of the port with TAG, or -1.
@@ -135,6 +139,7 @@ class NodeContract {
   std::vector<PortSpec> inputs_, outputs_;
   std::vector<ParamSpec> params_;
   Concurrency concurrency_ = Concurrency::Serial;
+  bool everyFrame_ = false;
 };
 
 // What process() sees: the inputs at one timestamp, and where its outputs go.

@@ -540,7 +540,7 @@ class GraphRunner::Impl {
   void processOne(RuntimeNode& node, const Frame& frame, std::vector<Packet>& outputs) {
     bool anyMainInput = false;
     std::vector<Packet> inputs = gatherInputs(node, frame, anyMainInput);
-    if (!anyMainInput || abandoned(frame)) {
+    if ((!anyMainInput && !node.contract->wantsEveryFrame()) || abandoned(frame)) {
       finishOutputs(node, {}, frame.seq);
       return;
     }

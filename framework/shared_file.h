@@ -19,6 +19,8 @@
 #include <tuple>
 #include <typeindex>
 
+#include "framework/paths.h"
+
 namespace dde {
 
 namespace detail {
@@ -45,7 +47,7 @@ template <class T>
 std::shared_ptr<const T> sharedFile(const std::filesystem::path& file,
                                     const std::function<T(const std::filesystem::path&)>& load) {
   std::error_code error;
-  const auto canonical = std::filesystem::canonical(file, error);
+  const auto canonical = std::filesystem::canonical(findResource(file), error);
   // A file that cannot be looked at is the loader's to report, in its own words.
   if (error) return std::make_shared<const T>(load(file));
   const detail::SharedFileKey key{typeid(T), canonical.string(), std::filesystem::file_size(canonical, error),

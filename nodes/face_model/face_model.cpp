@@ -23,7 +23,9 @@ namespace dde::face {
 
 std::filesystem::path defaultModelPath() {
   if (const char* fromEnv = std::getenv("DDE_FACE_MODEL"); fromEnv && *fromEnv) return fromEnv;
-  return DDE_FACE_MODEL_DEFAULT_PATH;
+  // The one installed next to libdde (share/dde/face_model.ddem), else the build's.
+  const auto installed = dde::findResource("face_model.ddem");
+  return installed.is_absolute() ? installed : std::filesystem::path(DDE_FACE_MODEL_DEFAULT_PATH);
 }
 
 std::filesystem::path defaultIctFolder() { return dde::dataDir() / "ict-face-model"; }

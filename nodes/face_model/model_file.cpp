@@ -20,6 +20,7 @@
 #include <fstream>
 #include <unistd.h>
 
+#include "framework/paths.h"
 #include "nodes/face_model/face_model.h"
 
 namespace dde::face {
@@ -156,7 +157,7 @@ class FaceModelIo {
   }
 
   static FaceModel load(const std::filesystem::path& file) {
-    std::ifstream in(file, std::ios::binary);
+    std::ifstream in(findResource(file), std::ios::binary);
     if (!in)
       throw ModelError("face model file '" + file.string() +
                        "' cannot be opened (create it with 'dde model build').");

@@ -1,0 +1,19 @@
+# The embedding API (include/dde/) as programs use it: the C++ Tracker on the sample clip,
+# byte for byte against dde run; the C API (c/) and the Python module (python/); the
+# installed package built against from outside the tree (install_test.sh).
+dde_test(api_tests
+  SOURCES tracker_test.cpp
+  LINK dde_library ${OpenCV_LIBS}
+  LABELS api
+  TIMEOUT 300)
+add_dependencies(api_tests dde)
+target_compile_options(api_tests PRIVATE -Wno-missing-field-initializers)  # TrackerOptions{.params = ...}
+
+# Tracker::track's time per frame and track_video's frames/s beside dde run's (docs/embedding.md).
+dde_benchmark(api_bench SOURCES api_bench.cpp LINK dde_library ${OpenCV_LIBS})
+
+foreach(part c python)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()
