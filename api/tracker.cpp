@@ -6,9 +6,12 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <mutex>
 #include <thread>
 
 #include <opencv2/imgproc.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
 
 #include "framework/graph.h"
 #include "framework/runtime.h"
@@ -156,11 +159,21 @@ cv::Mat toBgr(const ImageView& image) {
   return bgr;
 }
 
+// The nodes' log lines (spdlog) go to stderr, leaving the program's stdout to the program;
+// a program that installed a default logger of its own keeps it.
+void logToStderr() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    if (spdlog::default_logger()->name().empty()) spdlog::set_default_logger(spdlog::stderr_color_mt("dde"));
+  });
+}
+
 }  // namespace
 
 class Tracker::Impl {
  public:
   explicit Impl(const TrackerOptions& options) {
+    logToStderr();
     const std::string file = options.graph.empty() ? "graphs/embedded.yaml" : options.graph;
     // Loaded once plain to find the AppSource, whose overrides a video source takes instead.
     graph_ = load(file, {});
@@ -250,7 +263,6 @@ class Tracker::Impl {
   }
 
   Calibration calibration() const {
-    requireOpen();
     Calibration out;
     const Packet packet = stream_->calibration();
     if (packet.empty()) return out;
@@ -354,6 +366,7 @@ void Tracker::close() {
 bool Tracker::closed() const { return !impl_ || impl_->closed(); }
 
 RunSummary runGraph(const std::string& graph, const std::vector<std::string>& params) {
+  logToStderr();
   const GraphSpec spec = load(graph, params);
   GraphRunner runner(spec);
   const RunResult result = runner.run();

@@ -26,6 +26,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libdlib-dev libdlib-data clang-14 libclang-rt-14-dev zlib1g-dev
   xvfb libx11-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
 )
 missing=()
 for package in "${packages[@]}"; do

@@ -22,6 +22,7 @@
 // threads at once; distinct Trackers are independent and may run side by side. Results are
 // plain values: they stay valid after the Tracker is gone. close() (or the destructor) ends
 // the stream: frames in flight finish, recorders write their last lines, every node closes.
+// The nodes log to stderr (spdlog), unless the program set spdlog's default logger itself.
 // The header depends on nothing but the C++ standard library.
 #pragma once
 
@@ -148,7 +149,8 @@ class Tracker {
   // Throws Error(Usage) when the graph takes frames from track(), Error(Run) when a node failed.
   std::optional<TrackedFrame> next();
 
-  // The latest calibration that reached the AppSink's CALIBRATION input (empty without one).
+  // The latest calibration that reached the AppSink's CALIBRATION input (empty without one);
+  // still readable after close().
   Calibration calibration() const;
 
   // Whether frames come from track() (the graph has an AppSource).
@@ -157,7 +159,7 @@ class Tracker {
   double framesPerSecond() const;
 
   // Ends the stream and waits for the graph to finish. Idempotent; throws Error(Run) when a
-  // node failed on the way (once). After it every call but close() throws Error(Closed).
+  // node failed on the way (once). After it track() and next() throw Error(Closed).
   void close();
   bool closed() const;
 

@@ -17,3 +17,8 @@ foreach(part c python)
     add_subdirectory(${part})
   endif()
 endforeach()
+
+# Installs into a temporary prefix and builds examples/cpp against it (~1 min). Not under the
+# sanitizers: an instrumented libdde needs its runtime linked into every program using it.
+add_test(NAME api_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(api_install PROPERTIES LABELS "api;no_sanitizer" TIMEOUT 300)
