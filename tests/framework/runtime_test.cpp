@@ -174,6 +174,29 @@ TEST(Runtime, InputsFromTwoNodesAreJoinedByTimestamp) {
   EXPECT_EQ(atSink.ints(), expected);
 }
 
+TEST(Runtime, AnEveryFrameNodeIsCalledForFramesWithoutInput) {
+  TempDir dir;
+  const auto file = dir.write("g.yaml",
+                              "nodes:\n"
+                              "  - {name: source, type: Counter, params: {count: 10}}\n"
+                              "  - {name: even, type: TestEvenOnly}\n"
+                              "  - {name: every, type: TestEveryFrame}\n"
+                              "  - {name: plain, type: Count, params: {expect: 5, print: false}}\n"
+                              "  - {name: sink, type: Count, params: {expect: 10, print: false}}\n"
+                              "edges:\n"
+                              "  - source.OUT -> even.IN\n"
+                              "  - even.OUT -> every.IN\n"
+                              "  - even.OUT -> plain.IN\n"
+                              "  - every.HAD_INPUT -> sink.IN\n");
+  const GraphSpec graph = mustLoad(file);
+  GraphRunner runner(graph);
+  std::vector<bool> hadInput;
+  runner.observeInput("sink", "IN", [&](const Packet& p) { hadInput.push_back(p.get<bool>()); });
+  const RunResult result = runner.run();
+  ASSERT_TRUE(result.ok) << result.error;  // plain (a Count expecting 5) saw only the even ones
+  EXPECT_EQ(hadInput, (std::vector<bool>{true, false, true, false, true, false, true, false, true, false}));
+}
+
 // COUNT frames through fb to a sink; fb's output also feeds an async Sleep of DELAY_MS whose
 // result comes back to fb.FEEDBACK over a back edge. HEADER holds graph-level keys.
 RunResult runFeedbackGraph(const std::string& header, int count, int delayMs, Recorder& frames, Recorder& feedback) {

@@ -178,5 +178,30 @@ class StopAtNode : public Node {
 };
 DDE_NODE(TestStopAt, StopAtNode);
 
+// Passes even integers on and emits nothing for odd ones.
+class EvenOnlyNode : public Node {
+ public:
+  static void contract(NodeContract& c) {
+    c.summary("test: drops odd integers").input<std::int64_t>("IN", "integers").output<std::int64_t>("OUT", "the even ones");
+  }
+  void process(ProcessContext& ctx) override {
+    if (ctx.get<std::int64_t>("IN") % 2 == 0) ctx.emit("OUT", ctx.get<std::int64_t>("IN"));
+  }
+};
+DDE_NODE(TestEvenOnly, EvenOnlyNode);
+
+// A sink called for every frame (everyFrame): OUT says whether IN held a packet.
+class EveryFrameNode : public Node {
+ public:
+  static void contract(NodeContract& c) {
+    c.summary("test: called on every frame")
+        .input<std::int64_t>("IN", "integers, or nothing")
+        .output<bool>("HAD_INPUT", "whether IN held a packet")
+        .everyFrame();
+  }
+  void process(ProcessContext& ctx) override { ctx.emit("HAD_INPUT", ctx.has("IN")); }
+};
+DDE_NODE(TestEveryFrame, EveryFrameNode);
+
 }  // namespace
 }  // namespace dde::test
