@@ -19,7 +19,7 @@ if(DDE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
-add_compile_options(-Wall -Wextra -Wno-deprecated-enum-enum-conversion)
+add_compile_options(-Wall -Wextra $<$<COMPILE_LANGUAGE:CXX>:-Wno-deprecated-enum-enum-conversion>)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

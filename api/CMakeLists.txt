@@ -11,6 +11,7 @@ set_target_properties(dde_library PROPERTIES
 target_include_directories(dde_library
   PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_SOURCE_DIR})
+target_compile_definitions(dde_library PRIVATE DDE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(dde_library PRIVATE dde_framework)
 dde_link_modules(dde_library ${all_modules})
 

@@ -41,7 +41,8 @@ namespace dde {
 inline constexpr int kLandmarkCount = 68;    // the 300-W / iBUG points, 0-based
 inline constexpr int kBlendshapeCount = 52;  // ARKit's, in the order of blendshapeNames()
 
-// The 52 ARKit blendshape names ("browDownLeft", ..., "tongueOut"), in Face::blendshapes order.
+// The 52 ARKit blendshape names in Face::blendshapes order, Apple's: "eyeBlinkLeft",
+// "eyeLookDownLeft", ..., "tongueOut".
 const std::vector<std::string>& blendshapeNames();
 // The index of NAME in blendshapeNames(), or -1.
 int blendshapeIndex(std::string_view name);

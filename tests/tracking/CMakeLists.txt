@@ -1,7 +1,7 @@
 # The shipped graphs, and end-to-end tests on the sample clips (they need the committed
 # models/cpr2d.bin and the face model that tools/setup.sh builds).
 dde_test(graphs_test SOURCES graphs_test.cpp
-  MODULES dde_core dde_capture dde_detection dde_tracking dde_regression dde_postprocess dde_eyes dde_adaptation dde_recording dde_output dde_visualization dde_smoothing
+  MODULES dde_core dde_capture dde_detection dde_tracking dde_regression dde_postprocess dde_eyes dde_adaptation dde_recording dde_output dde_visualization dde_smoothing dde_app
   LINK dde_framework TIMEOUT 60)
 dde_test(tracking_test SOURCES video_graph_test.cpp
   MODULES dde_core dde_capture dde_detection dde_tracking dde_regression dde_postprocess dde_eyes dde_adaptation dde_recording dde_output dde_visualization dde_smoothing

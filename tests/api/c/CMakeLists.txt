@@ -2,10 +2,6 @@
 # frames, which frames.yaml writes as PPMs beforehand (a CTest fixture: a C program cannot
 # decode MP4).
 enable_language(C)
-# The project's warning flags, less the C++-only one that gcc flags when compiling C.
-get_directory_property(options COMPILE_OPTIONS)
-list(REMOVE_ITEM options -Wno-deprecated-enum-enum-conversion)
-set_directory_properties(PROPERTIES COMPILE_OPTIONS "${options}")
 
 add_executable(c_api_test c_api_test.c)
 set_target_properties(c_api_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
