@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
     const size_t size = (size_t)width * (size_t)height * 3;
     bgr = malloc(size);
     while (ok && bgr && fread(bgr, 1, size, stdin) == size)
-      ok = track_and_print(tracker, bgr, width, height, (double)frames++ / fps);
+      ok = track_and_print(tracker, bgr, width, height, frames++ * (1.0 / fps)); /* as VideoFile times them */
   } else {
     for (++arg; ok && arg < argc; ++arg) {
       if (!read_ppm(argv[arg], &bgr, &capacity, &width, &height)) {
@@ -135,7 +135,7 @@ int main(int argc, char** argv) {
         ok = 0;
         break;
       }
-      ok = track_and_print(tracker, bgr, width, height, (double)frames++ / fps);
+      ok = track_and_print(tracker, bgr, width, height, frames++ * (1.0 / fps)); /* as VideoFile times them */
     }
   }
   free(bgr);

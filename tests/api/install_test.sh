@@ -2,7 +2,7 @@
 # The installed package as a user meets it: `cmake --install` into a temporary prefix, then
 # examples/cpp built against it with find_package(dde) and with pkg-config, and examples/c, run on the
 # sample clip from a folder outside the source tree (so models and graphs come from the
-# prefix's share/dde).
+# prefix's share/dde); the C API's records equal the installed dde run's byte for byte.
 #   tests/api/install_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$(realpath "$1")
@@ -41,16 +41,19 @@ c++ -std=c++17 -O1 "$source/examples/cpp/track_video.cpp" -o "$work/track_video_
 check_output "$work/pkg_config.csv"
 cmp "$work/find_package.csv" "$work/pkg_config.csv"
 
-# The C example (examples/c) on the same frames, written as PPM files by the installed dde.
+# The C example (examples/c) on the same frames, written as PPM files by the installed dde, through
+# a graph that also records JSON lines: with feedback_delay set they equal dde run's byte for byte.
 cmake -S "$source/examples/c" -B "$work/c" -G Ninja -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release > "$work/c.log"
 cmake --build "$work/c" >> "$work/c.log"
 mkdir -p "$work/frames"
 "$prefix/bin/dde" run "$source/tests/api/c/frames.yaml" --quiet --set source.path="$clip" --set source.max_frames=20 \
     --set frames.path="$work/frames/%05d.ppm" > /dev/null
-"$work/c/track_frames" --ppm "$work"/frames/*.ppm > "$work/c.csv"
+"$work/c/track_frames" --graph "$source/tests/api/embedded_recorded.yaml" --set feedback_delay=4 \
+    --set record.path="$work/c.jsonl" --ppm "$work"/frames/*.ppm > "$work/c.csv"
 lines=$(wc -l < "$work/c.csv")
 [ "$lines" -eq 21 ] || { echo "install_test: the C example wrote $lines lines, expected 21"; cat "$work/c.csv"; exit 1; }
+"$prefix/bin/dde" run graphs/video.yaml --quiet --set feedback_delay=4 --set source.path="$clip" --set source.max_frames=20 \
+    --set record.path="$work/run.jsonl" --set csv.path="$work/run.csv" --set overlay.path="$work/run.mp4" > /dev/null
+cmp "$work/c.jsonl" "$work/run.jsonl" || { echo "install_test: the C API's records differ from dde run's"; exit 1; }
 
-# The installed command line finds its graphs too.
-"$prefix/bin/dde" validate graphs/video.yaml > /dev/null
-echo "install_test: the installed package builds and tracks (C++ with find_package and pkg-config, C)"
+echo "install_test: the installed package builds and tracks (C++ with find_package and pkg-config, C); the C records equal dde run's"
