@@ -550,7 +550,7 @@ tracker is closed). The GIL is released while the frame is tracked.)doc")
       .def(
           "calibration", [](PyTracker& self) { return self.locked([](dde::Tracker& t) { return t.calibration(); }); },
           "calibration(self) -> Calibration\n\nThe latest calibration that reached the AppSink's CALIBRATION input "
-          "(focal 0 and no users without one).")
+          "(focal 0 and no users without one); still readable after close().")
       .def_property_readonly(
           "takes_frames", [](PyTracker& self) { return self.locked([](dde::Tracker& t) { return t.takesFrames(); }); },
           "Whether frames come from track() (the graph has an AppSource); False: iterate the tracker.")
@@ -567,7 +567,7 @@ tracker is closed). The GIL is released while the frame is tracked.)doc")
           "close", [](PyTracker& self) { self.locked([](dde::Tracker& t) { t.close(); }); },
           "close(self) -> None\n\nEnds the stream and waits for the graph to finish (frames in flight finish, "
           "recorders write their last lines). Idempotent; raises RunError (once) when a node failed on the way. "
-          "After it every call but close() raises ClosedError.")
+          "After it track() and iteration raise ClosedError; calibration() still reads the last calibration.")
       .def("__enter__", [](py::object self) { return self; }, "__enter__(self) -> Tracker")
       .def(
           "__exit__",

@@ -87,7 +87,8 @@ def test_closed_tracker(frames):
         t.track(frames[1][0], frames[1][1])
     assert caught.value.code == 4
     with pytest.raises(dde.ClosedError):
-        t.calibration()
+        next(t)
+    assert isinstance(t.calibration(), dde.Calibration)  # still readable after close()
     assert "closed" in repr(t)
 
 
