@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The installed package as a user meets it: `cmake --install` into a temporary prefix, then
-# examples/cpp built against it with find_package(dde) and with pkg-config, and examples/c, run on the
+# examples/cpp built against it with find_package(dde) and with pkg-config, examples/c and the Python package, run on the
 # sample clip from a folder outside the source tree (so models and graphs come from the
 # prefix's share/dde); the C API's records equal the installed dde run's byte for byte.
 #   tests/api/install_test.sh BUILD_DIR SOURCE_DIR
@@ -56,4 +56,18 @@ lines=$(wc -l < "$work/c.csv")
     --set record.path="$work/run.jsonl" --set csv.path="$work/run.csv" --set overlay.path="$work/run.mp4" > /dev/null
 cmp "$work/c.jsonl" "$work/run.jsonl" || { echo "install_test: the C API's records differ from dde run's"; exit 1; }
 
-echo "install_test: the installed package builds and tracks (C++ with find_package and pkg-config, C); the C records equal dde run's"
+# The installed Python package, when the module was built (python3-dev, pybind11-dev).
+if [ -f "$build/python/dde/__init__.py" ]; then
+  site=$(find "$prefix/lib" -path '*-packages/dde/__init__.py' -printf '%h\n' | head -1)
+  [ -n "$site" ] || { echo "install_test: the Python package dde is missing from the installed package"; exit 1; }
+  PYTHONPATH=$(dirname "$site") /usr/bin/python3 - "$clip" "$prefix" <<'PYTHON'
+import sys
+import dde
+clip, prefix = sys.argv[1], sys.argv[2]
+assert dde.__file__.startswith(prefix), f"dde came from {dde.__file__}, not the installed package"
+results = list(dde.track_video(clip, feedback_delay=4, **{"source.max_frames": 20}))
+assert len(results) == 20 and all(len(r.faces) == 1 for r in results), [len(r.faces) for r in results]
+PYTHON
+fi
+
+echo "install_test: the installed package builds and tracks (C++ with find_package and pkg-config, C, Python); the C records equal dde run's"

@@ -11,4 +11,5 @@ add_test(NAME python_module_tests
     DDE_TEST_DEFAULT_DATA_DIR=${DDE_DEFAULT_DATA_DIR}
     ${DDE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-set_tests_properties(python_module_tests PROPERTIES LABELS python TIMEOUT 300)
+# Not under the sanitizers: an instrumented libdde cannot load into the uninstrumented python3.
+set_tests_properties(python_module_tests PROPERTIES LABELS "python;no_sanitizer" TIMEOUT 300)
