@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   frames = static_cast<int>(images.size());
   std::printf("api_bench: %d frames of %s, %d runs, feedback_delay=4\n", frames, clip.c_str(), runs);
 
-  std::vector<double> perFrameMs, videoFps;
+  std::vector<double> perFrameMs, meanMs, videoFps;
   for (int run = 0; run < runs; ++run) {
     dde::Tracker tracker({.params = {"feedback_delay=4"}});
     std::vector<double> calls;
@@ -52,6 +52,9 @@ int main(int argc, char** argv) {
     }
     tracker.close();
     perFrameMs.push_back(median(calls));
+    double sum = 0;
+    for (double call : calls) sum += call;
+    meanMs.push_back(calls.empty() ? 0 : sum / calls.size());
 
     dde::Tracker file({.params = {"feedback_delay=4", "source.max_frames=" + std::to_string(frames)}, .video = clip});
     const auto begin = Clock::now();
@@ -59,7 +62,8 @@ int main(int argc, char** argv) {
     while (file.next()) ++count;
     videoFps.push_back(count / std::chrono::duration<double>(Clock::now() - begin).count());
   }
-  std::printf("track(): median %.2f ms per frame (median of %d runs' medians)\n", median(perFrameMs), runs);
+  std::printf("track(): median %.2f ms per frame (median of %d runs' medians), mean %.2f ms\n", median(perFrameMs), runs,
+              median(meanMs));
   std::printf("video source: median %.1f frames/s\n", median(videoFps));
   return 0;
 }
