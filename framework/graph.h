@@ -94,6 +94,13 @@ struct GraphSpec {
 
   int findNode(const std::string& name) const;  // index or -1
   std::string portName(int node, int port, bool output) const;  // "node.TAG"
+
+  // The files the graph writes: each non-source node whose String parameter `path` is set
+  // (recorders, writers), in graph order. A path may be a pattern such as "shots/%05d.png".
+  struct OutputFile {
+    std::string node, path;
+  };
+  std::vector<OutputFile> outputFiles() const;
 };
 
 struct GraphLoadResult {

@@ -25,6 +25,17 @@ int GraphSpec::findNode(const std::string& name) const {
   return -1;
 }
 
+std::vector<GraphSpec::OutputFile> GraphSpec::outputFiles() const {
+  std::vector<OutputFile> files;
+  for (const auto& node : nodes) {
+    const ParamSpec* spec = node.type->contract.findParam("path");
+    if (node.type->contract.isSource() || !spec || spec->type != ParamType::String) continue;
+    std::string path = node.params.get<std::string>("path");
+    if (!path.empty()) files.push_back({node.name, std::move(path)});
+  }
+  return files;
+}
+
 std::string GraphSpec::portName(int node, int port, bool output) const {
   const NodeContract& contract = nodes[node].type->contract;
   return nodes[node].name + "." + (output ? contract.outputs() : contract.inputs())[port].tag;

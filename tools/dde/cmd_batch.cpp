@@ -158,26 +158,22 @@ std::optional<GraphPlan> planGraph(const dde::GraphSpec& graph, const std::strin
   GraphPlan plan;
   std::map<std::string, std::vector<std::string>> byName;
   for (const auto& node : graph.nodes) {
-    const auto* spec = node.type->contract.findParam("path");
-    if (!spec || spec->type != dde::ParamType::String) continue;
-    if (node.type->name == "VideoFile" || node.type->name == "ImageSequence") {
-      if (!plan.sourceNode.empty()) {
-        *error = "graph " + file + " has two sources a file can go to ('" + plan.sourceNode + "' and '" + node.name +
-                 "'); dde batch needs one";
-        return std::nullopt;
-      }
-      plan.sourceNode = node.name;
-      plan.folders = node.type->name == "ImageSequence";
-      continue;
+    if (node.type->name != "VideoFile" && node.type->name != "ImageSequence") continue;
+    if (!plan.sourceNode.empty()) {
+      *error = "graph " + file + " has two sources a file can go to ('" + plan.sourceNode + "' and '" + node.name +
+               "'); dde batch needs one";
+      return std::nullopt;
     }
-    if (node.type->contract.isSource()) continue;
-    const fs::path path = node.params.get<std::string>("path");
-    if (path.empty()) continue;
+    plan.sourceNode = node.name;
+    plan.folders = node.type->name == "ImageSequence";
+  }
+  for (const auto& output : graph.outputFiles()) {
+    const fs::path path = output.path;
     std::string name = path.filename().string();
     if (name.find('%') != std::string::npos && path.has_parent_path() && path.parent_path().filename() != "")
       name = (path.parent_path().filename() / name).string();
-    plan.outputs[node.name] = name;
-    byName[name].push_back(node.name);
+    plan.outputs[output.node] = name;
+    byName[name].push_back(output.node);
   }
   if (plan.sourceNode.empty()) {
     *error = "graph " + file + " has no VideoFile or ImageSequence source to point at each input";

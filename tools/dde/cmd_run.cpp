@@ -59,15 +59,12 @@ const dde::EdgeSpec* facesEdge(const dde::GraphSpec& graph) {
   return output ? output : any;
 }
 
-// "out/tracks.jsonl (1.2 MB)" for every file a node's `path` names that exists after the run
+// "out/tracks.jsonl (1.2 MB)" for every file the graph writes (GraphSpec::outputFiles) that exists after the run
 // (a pattern with %: as it is).
 std::string filesWritten(const dde::GraphSpec& graph) {
   std::string out;
-  for (const auto& node : graph.nodes) {
-    const auto* spec = node.type->contract.findParam("path");
-    if (node.type->contract.isSource() || !spec || spec->type != dde::ParamType::String) continue;
-    const std::string path = node.params.get<std::string>("path");
-    if (path.empty()) continue;
+  for (const auto& output : graph.outputFiles()) {
+    const std::string& path = output.path;
     std::error_code error;
     std::string item;
     if (path.find('%') != std::string::npos) {
