@@ -1,12 +1,17 @@
 // PostProcessing: the paper's §4.3 on each face. The regressed shape vector refined against
 // the regressed landmarks (E_fit), held near the regression (E_reg) and near the two frames
 // before (E_tm), with e kept in [0, 1]; nodes/postprocess/postprocessor.h. The landmarks
-// stay the regressed ones; the pose and the blendshapes become the refined ones.
+// stay the regressed ones; the pose and the blendshapes become the refined ones. With a mouth
+// model (nodes/eyes/mouth.h) the inner-lip opening read from the frame's pixels, at the
+// regressed mouth corners, is one more term of the fit (E_mouth, postprocessor.h): the face
+// model's expressions and the other landmarks split it between the jaw and the lips. Off by
+// default (models/expressions.md, stage 13).
 //   YAML: - {name: post, type: PostProcessing}
 //         edges: regress.TRACKS -> post.TRACKS; post.TRACKS -> check.TRACKS
 #include <tbb/parallel_for.h>
 
 #include "framework/node.h"
+#include "nodes/eyes/mouth.h"
 #include "nodes/face_model/face_model.h"
 #include "nodes/postprocess/postprocessor.h"
 #include "nodes/types/track_state.h"
@@ -34,7 +39,21 @@ class PostProcessingNode : public Node {
         .range(0, 1e6)
         .param<double>("expression_temporal", defaults.expressionTemporalWeight,
                        "w_tm of the expression: how far e is held near the two frames before")
-        .range(0, 1e6);
+        .range(0, 1e6)
+        .param<std::string>("mouth_model", "",
+                            "the mouth-opening reader (dde train --config models/mouth.yaml) whose reading is a term "
+                            "of the fit; empty: none")
+        .param<double>("mouth_weight", 100.0,
+                       "with mouth_model: w_mouth, the weight of the read opening against one landmark coordinate "
+                       "(pixels² of the mean inner-lip gap)")
+        .range(0, 1e9)
+        .param<double>("inner_lip_weight", 1.0,
+                       "with mouth_model: the weight of the regressed inner-lip points (61-63, 65-67) in E_fit")
+        .range(0, 1e6)
+        .param<double>("mouth_shape_regularization", -1.0,
+                       "with mouth_model: w_reg of jawOpen, mouthUpperUp and mouthLowerDown; negative: "
+                       "expression_regularization's")
+        .range(-1, 1e6);
   }
 
   void open(const NodeParams& params) override {
@@ -44,6 +63,13 @@ class PostProcessingNode : public Node {
     options_.temporalWeight = params.get<double>("pose_temporal");
     options_.expressionRegularizationWeight = params.get<double>("expression_regularization");
     options_.expressionTemporalWeight = params.get<double>("expression_temporal");
+    const std::string mouthPath = params.get<std::string>("mouth_model");
+    if (!mouthPath.empty()) {
+      mouth_ = std::make_unique<eyes::MouthModel>(eyes::MouthModel::load(mouthPath));
+      options_.mouthWeight = params.get<double>("mouth_weight");
+      options_.innerLipWeight = params.get<double>("inner_lip_weight");
+      options_.mouthShapeRegularizationWeight = params.get<double>("mouth_shape_regularization");
+    }
   }
 
   void process(ProcessContext& ctx) override {
@@ -52,9 +78,12 @@ class PostProcessingNode : public Node {
       FaceTrack& face = out.faces[i];
       auto state = editState(face);
       const postprocess::PostProcessor post(*state->evaluator, options_);
-      state->shape = post.process(state->shape, face.landmarks.transpose(), state->camera, state->bindings,
+      const Eigen::Matrix2Xd landmarks = face.landmarks.transpose();
+      std::optional<double> opening;
+      if (mouth_) opening = mouth_->opening(state->gray, eyes::mouthLandmarks(landmarks));
+      state->shape = post.process(state->shape, landmarks, state->camera, state->bindings,
                                   state->previous ? &*state->previous : nullptr,
-                                  state->beforePrevious ? &*state->beforePrevious : nullptr)
+                                  state->beforePrevious ? &*state->beforePrevious : nullptr, opening)
                          .shape;
       publishShape(face, state->shape, *arkit_);
       face.state = std::move(state);
@@ -66,6 +95,7 @@ class PostProcessingNode : public Node {
   std::shared_ptr<const face::FaceModel> faceModel_;
   std::unique_ptr<face::ArkitMapping> arkit_;
   postprocess::PostProcessOptions options_;
+  std::unique_ptr<eyes::MouthModel> mouth_;  // the reader of E_mouth's opening; none: no term
 };
 DDE_NODE(PostProcessing, PostProcessingNode);
 
