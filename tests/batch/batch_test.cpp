@@ -275,7 +275,7 @@ TEST_F(BatchTest, BadInputGetsOneSentenceEach) {
   EXPECT_EQ(result.err, "dde batch: graph graphs/webcam.yaml has no VideoFile or ImageSequence source to point at each input\n");
   result = dde({"batch", "graphs/video.yaml", "--inputs", (root_ / "in").string(), "--out", out.string(), "-j", "0"});
   EXPECT_EQ(result.status, 2);
-  EXPECT_EQ(result.err, "dde batch: --jobs expects a number of files at once in [1, 1024], got '0' (see 'dde batch --help')\n");
+  EXPECT_EQ(result.err, "dde batch: --jobs expects an integer in [1, 1024], got '0' (see 'dde batch --help')\n");
   result = dde({"batch", "graphs/video.yaml", "--inputs", (root_ / "in").string()});
   EXPECT_EQ(result.status, 2);
   EXPECT_EQ(result.err, "dde batch: --out DIR is required (see 'dde batch --help')\n");

@@ -98,6 +98,19 @@ std::string ArgParser::get(const std::string& name) const {
   return "";
 }
 
+long long ArgParser::integer(const std::string& name, long long min, long long max) const {
+  const std::string text = get(name);
+  try {
+    std::size_t used = 0;
+    const long long value = std::stoll(text, &used);
+    if (used == text.size() && value >= min && value <= max) return value;
+  } catch (const std::exception&) {
+  }
+  const std::string range = max == LLONG_MAX ? "of at least " + std::to_string(min)
+                                             : "in [" + std::to_string(min) + ", " + std::to_string(max) + "]";
+  throw UsageError("--" + name + " expects an integer " + range + ", got '" + text + "'");
+}
+
 std::vector<std::string> ArgParser::all(const std::string& name) const {
   if (auto it = values_.find(name); it != values_.end()) return it->second;
   return {};

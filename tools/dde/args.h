@@ -7,14 +7,23 @@
 //   parser.flag("stats", "print per-node statistics at the end");
 //   if (auto status = parser.parse(args)) return *status;   // --help or a usage error
 //   parser.get("GRAPH"); parser.all("set"); parser.has("stats");
+//   int jobs = parser.integer("jobs", 1, 1024);              // a bad value throws UsageError
 #pragma once
 
+#include <climits>
 #include <map>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace dde::cli {
+
+// A bad option value found after parse(); `dde` prints "dde CMD: MESSAGE (see 'dde CMD --help')"
+// and exits with 2, as for the errors parse() finds.
+struct UsageError : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
 
 class ArgParser {
  public:
@@ -36,6 +45,9 @@ class ArgParser {
   bool has(const std::string& name) const;                     // flag or option given
   std::string get(const std::string& name) const;              // last value or default
   std::vector<std::string> all(const std::string& name) const; // every value given
+  // get(NAME) as a whole number in [min, max]; throws UsageError ("--NAME expects an integer
+  // of at least 1, got 'x'") for anything else, an empty value included.
+  long long integer(const std::string& name, long long min, long long max = LLONG_MAX) const;
 
  private:
   struct Spec {

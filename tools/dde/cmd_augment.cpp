@@ -55,12 +55,7 @@ int runAugment(const std::vector<std::string>& args) {
 
   fitting::FitCache fits = fitting::loadFitCache(parser.get("fits"));
   if (parser.has("faces")) {
-    long count = 0;
-    try {
-      count = std::stol(parser.get("faces"));
-    } catch (const std::exception&) {
-    }
-    if (count < 1) throw std::runtime_error("--faces: expected a positive integer, got '" + parser.get("faces") + "'");
+    const long long count = parser.integer("faces", 1);
     if (static_cast<std::size_t>(count) < fits.faces.size()) fits.faces.resize(static_cast<std::size_t>(count));
   }
   const std::string faceModelPath = parser.get("face-model");

@@ -405,15 +405,7 @@ int runBatch(const std::vector<std::string>& rawArgs) {
   };
   if (!parser.has("inputs")) return usage("--inputs DIR|GLOB|FILE is required");
   if (!parser.has("out")) return usage("--out DIR is required");
-  int jobs = cores;
-  if (parser.has("jobs")) {
-    const std::string text = parser.get("jobs");
-    char* end = nullptr;
-    const long value = std::strtol(text.c_str(), &end, 10);
-    if (text.empty() || *end != '\0' || value < 1 || value > 1024)
-      return usage("--jobs expects a number of files at once in [1, 1024], got '" + text + "'");
-    jobs = static_cast<int>(value);
-  }
+  const int jobs = parser.has("jobs") ? static_cast<int>(parser.integer("jobs", 1, 1024)) : cores;
   double every = 5;
   {
     const std::string text = parser.get("progress-every");

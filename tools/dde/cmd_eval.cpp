@@ -49,12 +49,7 @@ struct MethodResult {
 // The option's value, or its declared default; −1 when it has neither.
 int parseCount(const cli::ArgParser& parser, const std::string& name) {
   if (!parser.has(name) && parser.get(name).empty()) return -1;
-  try {
-    const int value = std::stoi(parser.get(name));
-    if (value >= 1) return value;
-  } catch (const std::exception&) {
-  }
-  throw std::runtime_error("--" + name + ": expected a positive integer, got '" + parser.get(name) + "'");
+  return static_cast<int>(parser.integer(name, 1, INT_MAX));
 }
 
 void printRow(const MethodResult& method) {

@@ -57,17 +57,6 @@ class ProgressBar {
   std::mutex mutex_;
 };
 
-int parseCount(const std::string& text, const char* option, int minimum) {
-  try {
-    std::size_t used = 0;
-    const int value = std::stoi(text, &used);
-    if (used == text.size() && value >= minimum) return value;
-  } catch (const std::exception&) {
-  }
-  throw std::invalid_argument(std::string("--") + option + " expects an integer of at least " +
-                              std::to_string(minimum) + ", got '" + text + "'");
-}
-
 struct Job {
   const dde::dataset::LabelledFace* face;
   bool mirrored;
@@ -150,10 +139,10 @@ int runFit(const std::vector<std::string>& args) {
       return 2;
     }
   }
-  const int threads = parseCount(parser.get("threads"), "threads", 0);
-  const int limit = parseCount(parser.get("limit"), "limit", 0);
-  const int sheetCount = parseCount(parser.get("sheet-count"), "sheet-count", 1);
-  const int personFrames = parseCount(parser.get("person-frames"), "person-frames", 1);
+  const int threads = static_cast<int>(parser.integer("threads", 0, INT_MAX));
+  const int limit = static_cast<int>(parser.integer("limit", 0, INT_MAX));
+  const int sheetCount = static_cast<int>(parser.integer("sheet-count", 1, INT_MAX));
+  const int personFrames = static_cast<int>(parser.integer("person-frames", 1, INT_MAX));
   const std::string split = parser.get("split");
   if (split != "train" && split != "validation" && split != "all") {
     std::cerr << "dde fit: --split expects train, validation or all, got '" << split << "'\n";

@@ -117,15 +117,7 @@ int runMap(const std::vector<std::string>& args) {
   if (auto status = parser.parse(args)) return *status;
   const fs::path facesDir = parser.has("faces") ? fs::path(parser.get("faces")) : dataDir() / "faces";
   const fs::path mediapipeDir = parser.has("mediapipe") ? fs::path(parser.get("mediapipe")) : dataDir() / "ref/mediapipe/faces";
-  int neighbours = 0;
-  try {
-    neighbours = std::stoi(parser.get("neighbours"));
-  } catch (const std::exception&) {
-  }
-  if (neighbours < 1 || neighbours > teacher::kMeshVertices) {
-    std::cerr << "dde label map: --neighbours expects an integer from 1 to 468, got '" << parser.get("neighbours") << "'\n";
-    return 2;
-  }
+  const int neighbours = static_cast<int>(parser.integer("neighbours", 1, teacher::kMeshVertices));
 
   auto load = dataset::loadFolder(facesDir);
   for (const auto& error : load.errors) std::cerr << "dde label map: skipped " << error << "\n";
@@ -345,15 +337,14 @@ int runVideo(const std::vector<std::string>& args) {
       std::cerr << "dde label video: missing option --" << required << " (see 'dde label video --help')\n";
       return 2;
     }
-  int every = 0;
+  const int every = static_cast<int>(parser.integer("every", 1, INT_MAX));
   double faceSize = 0;
   try {
-    every = std::stoi(parser.get("every"));
     faceSize = std::stod(parser.get("face-size"));
   } catch (const std::exception&) {
   }
-  if (every < 1 || faceSize < 32) {
-    std::cerr << "dde label video: --every expects an integer of at least 1 and --face-size a number of at least 32\n";
+  if (!(faceSize >= 32)) {
+    std::cerr << "dde label video: --face-size expects a number of at least 32, got '" << parser.get("face-size") << "'\n";
     return 2;
   }
   const auto recipe = teacher::loadRecipe(parser.get("teacher"));

@@ -53,15 +53,7 @@ int runBuild(const std::vector<std::string>& args) {
                 "empty: none)",
                 "models/landmark_offsets.txt");
   if (auto status = parser.parse(args)) return *status;
-  int identities = 0;
-  try {
-    std::size_t used = 0;
-    identities = std::stoi(parser.get("identities"), &used);
-    if (used != parser.get("identities").size()) throw std::invalid_argument("");
-  } catch (const std::exception&) {
-    std::cerr << "dde model build: --identities expects a whole number, not '" << parser.get("identities") << "'\n";
-    return 2;
-  }
+  const int identities = static_cast<int>(parser.integer("identities", 1, 100));
   const auto start = std::chrono::steady_clock::now();
   FaceModel model = FaceModel::build(parser.get("data"), identities, printProgress);
   if (!parser.get("landmark-offsets").empty())

@@ -85,25 +85,12 @@ LabelledSplits loadSplits(const cli::ArgParser& parser) {
 
 // --max-faces and --no-synthesis, for studies of the training data (tools/data_study.sh).
 void applyDataStudyOptions(const cli::ArgParser& parser, int& maxFaces, regression::SynthesisCounts& copies) {
-  if (parser.has("max-faces")) {
-    try {
-      maxFaces = std::stoi(parser.get("max-faces"));
-    } catch (const std::exception&) {
-      maxFaces = 0;
-    }
-    if (maxFaces < 1) throw std::runtime_error("--max-faces: expected a positive integer, got '" + parser.get("max-faces") + "'");
-  }
+  if (parser.has("max-faces")) maxFaces = static_cast<int>(parser.integer("max-faces", 1, INT_MAX));
   if (parser.has("no-synthesis")) copies = {};
 }
 
 void applyThreads(const cli::ArgParser& parser, int& threads) {
-  if (!parser.has("threads")) return;
-  try {
-    threads = std::stoi(parser.get("threads"));
-  } catch (const std::exception&) {
-    throw std::runtime_error("--threads: expected a positive integer, got '" + parser.get("threads") + "'");
-  }
-  if (threads < 1) throw std::runtime_error("--threads: expected a positive integer");
+  if (parser.has("threads")) threads = static_cast<int>(parser.integer("threads", 1, INT_MAX));
 }
 
 // The photos of a fit cache as fitted (gray, flipped for mirrored fits), with a progress line.

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <map>
 
+#include "tools/dde/args.h"
 #include "tools/dde/command.h"
 
 namespace dde::cli {
@@ -60,6 +61,9 @@ int main(int argc, char** argv) {
     if (command.name == args[0]) {
       try {
         return command.main({args.begin() + 1, args.end()});
+      } catch (const dde::cli::UsageError& error) {
+        std::cerr << "dde " << command.name << ": " << error.what() << " (see 'dde " << command.name << " --help')\n";
+        return 2;
       } catch (const std::exception& error) {
         std::cerr << "dde " << command.name << ": " << error.what() << "\n";
         return 1;
