@@ -79,25 +79,4 @@ void addMouthSamples(const cv::Mat& gray, const Eigen::Matrix2Xd& landmarks, std
 MouthModel trainMouthModel(const std::vector<EyelidSample>& samples, const MouthTrainingConfig& config,
                            std::uint32_t lineGroups = 0);
 
-// jawOpen from a measured opening: the weight in [0, 1] whose model opening modelOpening(w)
-// (the other weights and pose kept) equals it, by regula falsi on [0, 1] (a few evaluations);
-// 0 or 1 when the measurement lies beyond, 0 for a NaN one or a model whose jaw opens nothing.
-template <class Opening>
-double jawWeight(double measured, Opening&& modelOpening, int iterations = 3) {
-  double lo = 0, hi = 1, fLo = modelOpening(0.0), fHi = modelOpening(1.0);
-  if (!std::isfinite(measured) || !(fHi - fLo > 1e-6)) return 0;
-  if (measured <= fLo) return 0;
-  if (measured >= fHi) return 1;
-  double w = lo + (measured - fLo) / (fHi - fLo) * (hi - lo);
-  for (int i = 0; i < iterations; ++i) {
-    const double f = modelOpening(w);
-    if (std::abs(f - measured) < 1e-5) break;
-    (f < measured ? lo : hi) = w;
-    (f < measured ? fLo : fHi) = f;
-    if (!(fHi - fLo > 1e-9)) break;
-    w = lo + (measured - fLo) / (fHi - fLo) * (hi - lo);
-  }
-  return std::clamp(w, 0.0, 1.0);
-}
-
 }  // namespace dde::eyes

@@ -67,17 +67,6 @@ TEST(MouthModel, RoundTripsAndRejectsADamagedFile) {
   std::filesystem::remove(file);
 }
 
-TEST(JawWeight, IsTheWeightWhoseModelOpeningMatchesTheMeasurement) {
-  const auto linear = [](double w) { return 0.02 + 0.5 * w; };
-  EXPECT_NEAR(jawWeight(0.27, linear), 0.5, 1e-9);
-  EXPECT_EQ(jawWeight(0.0, linear), 0.0);
-  EXPECT_EQ(jawWeight(0.9, linear), 1.0);
-  EXPECT_EQ(jawWeight(std::nan(""), linear), 0.0);
-  EXPECT_EQ(jawWeight(0.3, [](double) { return 0.1; }), 0.0);  // a jaw that opens nothing
-  const auto curved = [](double w) { return 0.6 * w * w + 0.1 * w; };
-  EXPECT_NEAR(curved(jawWeight(0.2, curved, 8)), 0.2, 1e-4);
-}
-
 TEST(MouthModel, ReadsAWideMouthWiderThanAClosedOne) {
   const auto faces = dataDir() / "faces";
   if (!std::filesystem::exists(faces)) GTEST_SKIP() << "no labelled faces in " << dataDir();
