@@ -76,8 +76,39 @@ double EyelidModel::predict(const Eigen::VectorXf& features) const {
   return std::max(0.0, static_cast<double>(weights.dot(features) + bias));
 }
 
-double EyelidModel::openingOf(double reading) const {
+double RidgeReading::openingOf(double reading) const {
   return std::max(0.0, (reading - readingOffset) / readingSlope);
+}
+
+void RidgeReading::save(const std::filesystem::path& file, const BinaryFormat& format, int resolution) const {
+  BinaryWriter out;
+  out.put(trainingFingerprint);
+  out.put<std::int32_t>(resolution);
+  out.putArray(weights.data(), static_cast<std::size_t>(weights.size()));
+  out.put(bias);
+  out.put(readingOffset);
+  out.put(readingSlope);
+  writeBinaryFile(file, format, out.bytes());
+}
+
+RidgeReading RidgeReading::load(const std::filesystem::path& file, const BinaryFormat& format, int resolution,
+                                int featureCount) {
+  const std::string payload = readBinaryFile(file, format);
+  BinaryReader in(payload, format.name + " " + file.string());
+  RidgeReading model;
+  model.trainingFingerprint = in.get<std::uint64_t>("training fingerprint");
+  if (in.get<std::int32_t>("crop resolution") != resolution) in.fail("made for another crop resolution");
+  const auto w = in.getVector<float>("weights", 1 << 16);
+  if (static_cast<int>(w.size()) != featureCount) in.fail("made for another feature layout");
+  model.weights = Eigen::Map<const Eigen::VectorXf>(w.data(), static_cast<Eigen::Index>(w.size()));
+  model.bias = in.get<float>("bias");
+  model.readingOffset = in.get<float>("reading offset");
+  model.readingSlope = in.get<float>("reading slope");
+  if (!model.weights.allFinite() || !std::isfinite(model.bias)) in.fail("weights are not finite");
+  if (!std::isfinite(model.readingOffset) || !(model.readingSlope > 0.05 && model.readingSlope < 20))
+    in.fail("has an implausible reading line");
+  if (!in.atEnd()) in.fail("unexpected bytes after the model");
+  return model;
 }
 
 std::optional<double> EyelidModel::opening(const cv::Mat& gray, const Eigen::Matrix<double, 2, 6>& eye,
@@ -99,33 +130,11 @@ std::optional<double> EyelidModel::opening(const cv::Mat& gray, const Eigen::Mat
   return openingOf(sum / 3);
 }
 
-void EyelidModel::save(const std::filesystem::path& file) const {
-  BinaryWriter out;
-  out.put(trainingFingerprint);
-  out.put<std::int32_t>(kLidPixels);
-  out.putArray(weights.data(), static_cast<std::size_t>(weights.size()));
-  out.put(bias);
-  out.put(readingOffset);
-  out.put(readingSlope);
-  writeBinaryFile(file, kFileFormat, out.bytes());
-}
+void EyelidModel::save(const std::filesystem::path& file) const { RidgeReading::save(file, kFileFormat, kLidPixels); }
 
 EyelidModel EyelidModel::load(const std::filesystem::path& file) {
-  const std::string payload = readBinaryFile(file, kFileFormat);
-  BinaryReader in(payload, "eyelid model " + file.string());
   EyelidModel model;
-  model.trainingFingerprint = in.get<std::uint64_t>("training fingerprint");
-  if (in.get<std::int32_t>("crop resolution") != kLidPixels) in.fail("made for another crop resolution");
-  const auto w = in.getVector<float>("weights", 1 << 16);
-  if (static_cast<int>(w.size()) != kFeatureCount) in.fail("made for another feature layout");
-  model.weights = Eigen::Map<const Eigen::VectorXf>(w.data(), static_cast<Eigen::Index>(w.size()));
-  model.bias = in.get<float>("bias");
-  model.readingOffset = in.get<float>("reading offset");
-  model.readingSlope = in.get<float>("reading slope");
-  if (!model.weights.allFinite() || !std::isfinite(model.bias)) in.fail("weights are not finite");
-  if (!std::isfinite(model.readingOffset) || !(model.readingSlope > 0.05 && model.readingSlope < 20))
-    in.fail("has an implausible reading line");
-  if (!in.atEnd()) in.fail("unexpected bytes after the model");
+  static_cast<RidgeReading&>(model) = RidgeReading::load(file, kFileFormat, kLidPixels, kFeatureCount);
   return model;
 }
 

@@ -25,6 +25,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "framework/binary_io.h"
+
 namespace dde::eyes {
 
 inline constexpr int kLidPixels = 24;  // crop pixels per eye width
@@ -42,17 +44,28 @@ double landmarkOpening(const Eigen::Matrix<double, 2, 6>& eye);
 // NaN measurement).
 double blinkWeight(double measured, double openAtZero, double openAtOne);
 
-struct EyelidModel {
+// What the eyelid and the mouth readers (mouth.h) store: a ridge regression from a crop's
+// features to an opening, and the line that turns its reading back into an opening.
+struct RidgeReading {
   Eigen::VectorXf weights;  // one per feature
   float bias = 0;
   // The reading's line against the labelled opening: reading = readingOffset + readingSlope × opening.
   float readingOffset = 0, readingSlope = 1;
   std::uint64_t trainingFingerprint = 0;
 
-  // The regression's reading of one crop's features (eyelidFeatures), clamped at 0.
-  double predict(const Eigen::VectorXf& features) const;
   // The opening a reading stands for: the reading through the reading's line, clamped at 0.
   double openingOf(double reading) const;
+  // The file of FORMAT, made for crops of RESOLUTION pixels per width. load() throws
+  // BinaryFileError naming the file when it is missing, corrupt, of another kind, or made for
+  // another resolution or feature count.
+  void save(const std::filesystem::path& file, const BinaryFormat& format, int resolution) const;
+  static RidgeReading load(const std::filesystem::path& file, const BinaryFormat& format, int resolution,
+                           int featureCount);
+};
+
+struct EyelidModel : RidgeReading {
+  // The regression's reading of one crop's features (eyelidFeatures), clamped at 0.
+  double predict(const Eigen::VectorXf& features) const;
   // The eye's opening: the mean reading over three crops (shifted across the eye) through the
   // reading's line, clamped at 0; none where eyelidFeatures gives none.
   std::optional<double> opening(const cv::Mat& gray, const Eigen::Matrix<double, 2, 6>& eye, bool leftEye) const;

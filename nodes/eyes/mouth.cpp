@@ -71,10 +71,6 @@ double MouthModel::predict(const Eigen::VectorXf& features) const {
   return static_cast<double>(weights.dot(features) + bias);
 }
 
-double MouthModel::openingOf(double reading) const {
-  return std::max(0.0, (reading - readingOffset) / readingSlope);
-}
-
 std::optional<double> MouthModel::opening(const cv::Mat& gray, const Eigen::Matrix<double, 2, 20>& mouth) const {
   constexpr double kTestShift = 0.04;  // mouth widths, as the eyelids' three crops
   const Eigen::Vector2d along = (mouth.col(6) - mouth.col(0)) * kTestShift;
@@ -90,33 +86,11 @@ std::optional<double> MouthModel::opening(const cv::Mat& gray, const Eigen::Matr
   return openingOf(sum / 3);
 }
 
-void MouthModel::save(const std::filesystem::path& file) const {
-  BinaryWriter out;
-  out.put(trainingFingerprint);
-  out.put<std::int32_t>(kMouthPixels);
-  out.putArray(weights.data(), static_cast<std::size_t>(weights.size()));
-  out.put(bias);
-  out.put(readingOffset);
-  out.put(readingSlope);
-  writeBinaryFile(file, kFileFormat, out.bytes());
-}
+void MouthModel::save(const std::filesystem::path& file) const { RidgeReading::save(file, kFileFormat, kMouthPixels); }
 
 MouthModel MouthModel::load(const std::filesystem::path& file) {
-  const std::string payload = readBinaryFile(file, kFileFormat);
-  BinaryReader in(payload, "mouth model " + file.string());
   MouthModel model;
-  model.trainingFingerprint = in.get<std::uint64_t>("training fingerprint");
-  if (in.get<std::int32_t>("crop resolution") != kMouthPixels) in.fail("made for another crop resolution");
-  const auto w = in.getVector<float>("weights", 1 << 16);
-  if (static_cast<int>(w.size()) != kFeatureCount) in.fail("made for another feature layout");
-  model.weights = Eigen::Map<const Eigen::VectorXf>(w.data(), static_cast<Eigen::Index>(w.size()));
-  model.bias = in.get<float>("bias");
-  model.readingOffset = in.get<float>("reading offset");
-  model.readingSlope = in.get<float>("reading slope");
-  if (!model.weights.allFinite() || !std::isfinite(model.bias)) in.fail("weights are not finite");
-  if (!std::isfinite(model.readingOffset) || !(model.readingSlope > 0.05 && model.readingSlope < 20))
-    in.fail("has an implausible reading line");
-  if (!in.atEnd()) in.fail("unexpected bytes after the model");
+  static_cast<RidgeReading&>(model) = RidgeReading::load(file, kFileFormat, kMouthPixels, kFeatureCount);
   return model;
 }
 
@@ -145,12 +119,8 @@ void addMouthSamples(const cv::Mat& gray, const Eigen::Matrix2Xd& landmarks, std
 
 MouthModel trainMouthModel(const std::vector<EyelidSample>& samples, const MouthTrainingConfig& config,
                            std::uint32_t lineGroups) {
-  const EyelidModel regression = trainEyelidModel(samples, config);
   MouthModel model;
-  model.weights = regression.weights;
-  model.bias = regression.bias;
-  model.readingOffset = regression.readingOffset;
-  model.readingSlope = regression.readingSlope;
+  static_cast<RidgeReading&>(model) = trainEyelidModel(samples, config);
   model.trainingFingerprint = mouthFingerprint(config) ^ lineGroups;
   if (lineGroups == 0) return model;
 

@@ -43,15 +43,8 @@ double mouthOpening(const Eigen::Matrix<double, 2, 20>& mouth);
 Eigen::VectorXf mouthFeatures(const cv::Mat& gray, const Eigen::Matrix<double, 2, 20>& mouth, double minWidth = 10);
 int mouthFeatureCount();
 
-struct MouthModel {
-  Eigen::VectorXf weights;  // one per feature
-  float bias = 0;
-  // The reading's line against the labelled opening: reading = readingOffset + readingSlope × opening.
-  float readingOffset = 0, readingSlope = 1;
-  std::uint64_t trainingFingerprint = 0;
-
+struct MouthModel : RidgeReading {
   double predict(const Eigen::VectorXf& features) const;  // the regression's reading of one crop
-  double openingOf(double reading) const;                  // through the reading's line, clamped at 0
   // The mouth's opening: the mean reading over three crops (the corners, and both moved up and
   // down by 0.04 mouth widths) through the reading's line; none where mouthFeatures gives none.
   std::optional<double> opening(const cv::Mat& gray, const Eigen::Matrix<double, 2, 20>& mouth) const;
