@@ -373,18 +373,22 @@ int trainLandmarks2d(const cli::ArgParser& parser) {
   return 0;
 }
 
-eyes::EyelidTrainingConfig loadEyelidConfig(const fs::path& file) {
-  regression::TrainingConfigReader reader(file);
-  const YAML::Node& root = reader.root();
-  reader.onlyKeys(root, "(top level)", {"model", "crops"});
+// The `crops` section of an eyelid or mouth configuration.
+eyes::EyelidTrainingConfig readCrops(regression::TrainingConfigReader& reader) {
   eyes::EyelidTrainingConfig config;
-  const auto crops = root["crops"];
+  const auto crops = reader.root()["crops"];
   reader.onlyKeys(crops, "crops", {"jitters", "jitter_sigma", "ridge", "seed"});
   reader.read(crops, "crops", "jitters", config.jitters, 1, 100);
   reader.read(crops, "crops", "jitter_sigma", config.jitterSigma, 0, 0.3);
   reader.read(crops, "crops", "ridge", config.ridge, 0, 100);
   reader.read(crops, "crops", "seed", config.seed, 0, 4e9);
   return config;
+}
+
+eyes::EyelidTrainingConfig loadEyelidConfig(const fs::path& file) {
+  regression::TrainingConfigReader reader(file);
+  reader.onlyKeys(reader.root(), "(top level)", {"model", "crops"});
+  return readCrops(reader);
 }
 
 // Both eyes of each face, `jitters` crops each, read with a progress line.
@@ -474,13 +478,7 @@ std::pair<eyes::MouthTrainingConfig, bool> loadMouthConfig(const fs::path& file)
   regression::TrainingConfigReader reader(file);
   const YAML::Node& root = reader.root();
   reader.onlyKeys(root, "(top level)", {"model", "crops", "reading_line"});
-  eyes::MouthTrainingConfig config;
-  const auto crops = root["crops"];
-  reader.onlyKeys(crops, "crops", {"jitters", "jitter_sigma", "ridge", "seed"});
-  reader.read(crops, "crops", "jitters", config.jitters, 1, 100);
-  reader.read(crops, "crops", "jitter_sigma", config.jitterSigma, 0, 0.3);
-  reader.read(crops, "crops", "ridge", config.ridge, 0, 100);
-  reader.read(crops, "crops", "seed", config.seed, 0, 4e9);
+  const eyes::MouthTrainingConfig config = readCrops(reader);
   const std::string line = root["reading_line"] ? root["reading_line"].as<std::string>() : "teacher";
   if (line != "teacher" && line != "all")
     throw std::runtime_error(file.string() + ": reading_line: expected teacher or all, got '" + line + "'");
