@@ -212,12 +212,11 @@ class Tracker::Impl {
       result_ = runner_->run();
       stream_->finish();
     });
-    stream_->waitStarted();
-    if (stream_->finished()) {  // a node could not open, or the video has no frames
+    if (!runner_->waitUntilOpen()) {  // a node could not open: the run ends at once
       thread_.join();
       ended_ = true;
       app::unregisterStream(streamName_);
-      if (!result_.ok) throw Error(Error::Code::Run, result_.error);
+      throw Error(Error::Code::Run, result_.error);
     }
   }
 

@@ -122,6 +122,11 @@ class GraphRunner::Impl {
       opened.push_back(index);
       if (node.contract->isSource()) expected_.store(node.impl->expectedFrames());
     }
+    {
+      std::lock_guard lock(openMutex_);
+      openState_ = failed_ ? OpenState::Failed : OpenState::Open;
+    }
+    openChanged_.notify_all();
     if (!failed_) {
       arena_.execute([&] {
         flowGraph_.emplace();  // in arena_, so every task of this graph runs there
@@ -155,6 +160,12 @@ class GraphRunner::Impl {
   }
 
   void requestStop() noexcept { stop_.store(true); }
+
+  bool waitUntilOpen() {
+    std::unique_lock lock(openMutex_);
+    openChanged_.wait(lock, [&] { return openState_ != OpenState::Opening; });
+    return openState_ == OpenState::Open;
+  }
 
   Progress progress() const noexcept { return {framesDone_.load(), expected_.load()}; }
 
@@ -701,6 +712,10 @@ class GraphRunner::Impl {
   flow::limiter_node<Frame>* limiter_ = nullptr;
   int terminalCount_ = 0;
   bool ran_ = false;
+  enum class OpenState { Opening, Open, Failed };
+  OpenState openState_ = OpenState::Opening;  // waitUntilOpen()'s answer once it is not Opening
+  std::mutex openMutex_;
+  std::condition_variable openChanged_;
 
   // The source runs serially (input_node), so these need no lock.
   std::uint64_t nextSeq_ = 0;
@@ -728,5 +743,7 @@ RunResult GraphRunner::run() { return impl_->run(); }
 void GraphRunner::requestStop() noexcept { impl_->requestStop(); }
 
 GraphRunner::Progress GraphRunner::progress() const noexcept { return impl_->progress(); }
+
+bool GraphRunner::waitUntilOpen() { return impl_->waitUntilOpen(); }
 
 }  // namespace dde

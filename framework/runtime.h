@@ -62,6 +62,10 @@ class GraphRunner {
   // node is closed. Safe from any thread and from a signal handler.
   void requestStop() noexcept;
 
+  // Blocks until run() has opened every node (true: the stream is starting) or one failed to
+  // open (false: run() returns that error). From another thread while run() runs.
+  bool waitUntilOpen();
+
   // How far a run has got: frames every terminal node has finished, and the frames the
   // source expects (Node::expectedFrames; 0: unknown). Safe from any thread during run().
   struct Progress {

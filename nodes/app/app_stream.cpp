@@ -30,20 +30,10 @@ std::optional<AppResult> AppStream::popResult() {
   return result;
 }
 
-void AppStream::waitStarted() {
-  std::unique_lock lock(mutex_);
-  changed_.wait(lock, [&] { return sourceWaiting_ || !results_.empty() || finished_; });
-}
-
 void AppStream::finish() {
   std::lock_guard lock(mutex_);
   finished_ = true;
   changed_.notify_all();
-}
-
-bool AppStream::finished() const {
-  std::lock_guard lock(mutex_);
-  return finished_;
 }
 
 Packet AppStream::calibration() const {
@@ -53,10 +43,6 @@ Packet AppStream::calibration() const {
 
 std::optional<capture::VideoFrame> AppStream::popFrame() {
   std::unique_lock lock(mutex_);
-  if (!sourceWaiting_) {
-    sourceWaiting_ = true;
-    changed_.notify_all();
-  }
   changed_.wait(lock, [&] { return frame_ || framesEnded_ || finished_; });
   if (!frame_) return std::nullopt;
   std::optional<capture::VideoFrame> frame = std::move(frame_);

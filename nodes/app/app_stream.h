@@ -37,12 +37,8 @@ class AppStream {
   void endFrames();
   // The next result in frame order; nothing once the graph has finished and every result was read.
   std::optional<AppResult> popResult();
-  // Waits until the graph runs (every node opened: the AppSource asks for a frame or a first
-  // result is out) or its run is over.
-  void waitStarted();
   // The graph's run is over (ended, stopped or failed): every wait returns.
   void finish();
-  bool finished() const;
   Packet calibration() const;  // the latest Calibrations packet; empty before the first
 
   // Node side. popFrame() waits for a frame; nothing at the end of the frames.
@@ -55,7 +51,7 @@ class AppStream {
   mutable std::mutex mutex_;
   std::condition_variable changed_;
   std::optional<capture::VideoFrame> frame_;
-  bool framesEnded_ = false, finished_ = false, sourceWaiting_ = false;
+  bool framesEnded_ = false, finished_ = false;
   std::deque<AppResult> results_;
   Packet calibration_;
 };

@@ -373,6 +373,26 @@ TEST(Runtime, ErrorsInOpenAndCloseAreReportedToo) {
   }
 }
 
+TEST(Runtime, WaitUntilOpenSaysWhetherEveryNodeOpened) {
+  TempDir dir;
+  for (const std::string phase : {"open", "process"}) {
+    const auto file = dir.write("g.yaml",
+                                "nodes:\n"
+                                "  - {name: source, type: Counter, params: {count: 5}}\n"
+                                "  - {name: broken, type: FailAfter, params: {after: 1, phase: " + phase + "}}\n"
+                                "edges:\n"
+                                "  - source.OUT -> broken.IN\n");
+    const GraphSpec graph = mustLoad(file);
+    GraphRunner runner(graph);
+    RunResult result;
+    std::thread running([&] { result = runner.run(); });
+    EXPECT_EQ(runner.waitUntilOpen(), phase == "process") << phase;
+    running.join();
+    EXPECT_FALSE(result.ok) << phase;
+    EXPECT_TRUE(runner.waitUntilOpen() == (phase == "process")) << "the answer stays after the run";
+  }
+}
+
 TEST(Runtime, SourceBugsAndWrongTypesStopTheRun) {
   TempDir dir;
   const auto stuck = dir.write("stuck.yaml",
