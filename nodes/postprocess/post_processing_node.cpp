@@ -50,6 +50,10 @@ class PostProcessingNode : public Node {
         .param<double>("inner_lip_weight", 1.0,
                        "with mouth_model: the weight of the regressed inner-lip points (61-63, 65-67) in E_fit")
         .range(0, 1e6)
+        .param<double>("chin_weight", defaults.chinWeight,
+                       "the weight of the regressed chin contour's points 5-11 in E_fit (with or without "
+                       "mouth_model)")
+        .range(0, 1e6)
         .param<double>("mouth_shape_regularization", -1.0,
                        "with mouth_model: w_reg of jawOpen, mouthUpperUp and mouthLowerDown; negative: "
                        "expression_regularization's")
@@ -63,6 +67,7 @@ class PostProcessingNode : public Node {
     options_.temporalWeight = params.get<double>("pose_temporal");
     options_.expressionRegularizationWeight = params.get<double>("expression_regularization");
     options_.expressionTemporalWeight = params.get<double>("expression_temporal");
+    options_.chinWeight = params.get<double>("chin_weight");
     const std::string mouthPath = params.get<std::string>("mouth_model");
     if (!mouthPath.empty()) {
       mouth_ = std::make_unique<eyes::MouthModel>(eyes::MouthModel::load(mouthPath));

@@ -49,6 +49,7 @@ Eigen::VectorXd toUnknowns(const tracking::ShapeVector& shape, const Eigen::Quat
 // The inner-lip pairs (upper, lower) and the corners of signedMouthOpening.
 constexpr std::array<std::array<int, 2>, 3> kInnerLipPairs{{{61, 67}, {62, 66}, {63, 65}}};
 constexpr int kLeftCorner = 48, kRightCorner = 54;
+constexpr int kFirstChinPoint = 5, kLastChinPoint = 11;  // iBUG 68: the chin contour between the jaw corners
 
 // signedMouthOpening and its gradient over the 2 x 68 image coordinates (column-major, as the
 // Jacobians' rows). O = q·Rc / (3|c|²), c = p54 − p48, R the quarter turn taking the corner line
@@ -209,6 +210,8 @@ PostProcessResult PostProcessor::process(const tracking::ShapeVector& regressed,
 
   // E_mouth in pixels² of the mean inner-lip gap: the opening times the regressed corner distance.
   Eigen::VectorXd pointWeights = Eigen::VectorXd::Ones(2 * face::kLandmarkCount);
+  pointWeights.segment(2 * kFirstChinPoint, 2 * (kLastChinPoint - kFirstChinPoint + 1))
+      .setConstant(options_.chinWeight);
   double mouthWeight = 0;
   if (mouthTerm) {
     const double width = (landmarks.col(kRightCorner) - landmarks.col(kLeftCorner)).norm();

@@ -53,6 +53,9 @@ struct PostProcessOptions {
   int maxIterations = 40;             // measured: converges in 10-25 on the sample clips
   double mouthWeight = 0;             // w_mouth of E_mouth (0: no term even with a measurement)
   double innerLipWeight = 1;          // the weight of the six inner-lip points (61-63, 65-67) in E_fit
+  // The weight of the chin contour's points 5-11 in E_fit, with or without E_mouth: what tells a
+  // dropped jaw from parted lips (1: every point alike).
+  double chinWeight = 1;
   // With E_mouth: w_reg of the shapes that open the mouth (jawOpen, mouthUpperUp_L/R,
   // mouthLowerDown_L/R), so that the landmarks and the reading, not the regression, split the
   // opening; negative: expressionRegularizationWeight.

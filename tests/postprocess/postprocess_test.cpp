@@ -185,6 +185,38 @@ TEST(PostProcessor, TheMouthShapesRegularizationLetsTheLandmarksMoveTheJaw) {
   EXPECT_LT(freed, 0.45);
 }
 
+// Only the chin contour (5-11) shows the jaw at 0.4; every other point and the regression say
+// 0.1. A higher chin weight makes the fit follow the moved chin points more closely (and opens
+// the jaw a little further); the default 1 weighs them as any other point.
+TEST(PostProcessor, TheChinWeightMakesTheFitFollowTheChinPoints) {
+  const face::LandmarkEvaluator evaluator(testModel());
+  const int jaw = testModel().expressionIndex("jawOpen");
+  const Scene scene = makeScene(evaluator);
+  tracking::ShapeVector regressed = scene.truth;
+  regressed.expression[jaw] = 0.1;
+  Eigen::Matrix2Xd landmarks =
+      evaluator.evaluate(regressed.expression, regressed.pose, scene.camera, &scene.bindings).image;
+  landmarks.middleCols(5, 7) = scene.landmarks.middleCols(5, 7);
+  ASSERT_GT((landmarks - scene.landmarks).norm(), 0);
+  const auto fit = [&](double chinWeight) {
+    PostProcessOptions options;
+    options.chinWeight = chinWeight;
+    return PostProcessor(evaluator, options).process(regressed, landmarks, scene.camera, scene.bindings);
+  };
+  const auto chinResidual = [&](const PostProcessResult& r) {
+    const Eigen::Matrix2Xd fitted =
+        evaluator.evaluate(r.shape.expression, r.shape.pose, scene.camera, &scene.bindings).image;
+    return (fitted.middleCols(5, 7) - landmarks.middleCols(5, 7)).norm();
+  };
+  const PostProcessResult plain = fit(1), chin = fit(10);
+  // Measured: 15.9 -> 11.3 pixels, mostly through the pose (w_reg holds the jaw near 0.1).
+  EXPECT_LT(chinResidual(chin), 0.8 * chinResidual(plain));
+  EXPECT_GT(chin.shape.expression[jaw], plain.shape.expression[jaw] + 0.003);
+  // The default weighs every point alike: the same fit as without the option.
+  const PostProcessResult base = PostProcessor(evaluator).process(regressed, landmarks, scene.camera, scene.bindings);
+  EXPECT_LT((plain.shape.expression - base.shape.expression).cwiseAbs().maxCoeff(), 1e-12);
+}
+
 TEST(PostProcessor, RejectsAWrongLandmarkCount) {
   const face::LandmarkEvaluator evaluator(testModel());
   const Scene scene = makeScene(evaluator);
