@@ -63,4 +63,17 @@ Eigen::VectorXf cropFeatures(const cv::Mat& crop, const CropFeatureLayout& layou
   return f;
 }
 
+bool frameCrop(const cv::Mat& gray, const Eigen::Vector2d& origin, const Eigen::Vector2d& u, const Eigen::Vector2d& v,
+               double scale, cv::Size size, cv::Mat& crop) {
+  for (const double X : {0.0, size.width - 1.0}) {
+    for (const double Y : {0.0, size.height - 1.0}) {
+      const Eigen::Vector2d p = origin + scale * (X * u + Y * v);
+      if (!(p.x() >= 0 && p.y() >= 0 && p.x() <= gray.cols - 1 && p.y() <= gray.rows - 1)) return false;
+    }
+  }
+  const cv::Matx23d toFrame(scale * u.x(), scale * v.x(), origin.x(), scale * u.y(), scale * v.y(), origin.y());
+  cv::warpAffine(gray, crop, toFrame, size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+  return true;
+}
+
 }  // namespace dde::appearance

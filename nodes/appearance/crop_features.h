@@ -22,6 +22,12 @@ struct CropFeatureLayout {
 // The features of a CV_8UC1 crop of the layout's size (count() values).
 Eigen::VectorXf cropFeatures(const cv::Mat& crop, const CropFeatureLayout& layout);
 
+// The SIZE crop of a CV_8UC1 frame whose pixel (X, Y) is the frame point origin + scale × (X u + Y v)
+// (bilinear); false, and no crop, when one of its corners lies outside the frame. The eyelid
+// and mouth readers place their crops so.
+bool frameCrop(const cv::Mat& gray, const Eigen::Vector2d& origin, const Eigen::Vector2d& u, const Eigen::Vector2d& v,
+               double scale, cv::Size size, cv::Mat& crop);
+
 // The gradient's orientation in [0, pi) (unsigned), within 0.3 degrees of atan2 at a fraction of
 // its cost (a polynomial for atan on [0, 1], then the octant).
 double orientation(double gx, double gy);

@@ -35,17 +35,8 @@ bool eyeCrop(const cv::Mat& gray, const Eigen::Vector2d& outer, const Eigen::Vec
   const Eigen::Vector2d centre = 0.5 * (outer + inner);
   const double a = width / kLidPixels;
   const double cx = 0.5 * (kCropWidth - 1), cy = 0.5 * (kCropHeight - 1);
-  const Eigen::Vector2d shift = centre - a * (cx * u + cy * v);
-  for (const double X : {0.0, kCropWidth - 1.0}) {
-    for (const double Y : {0.0, kCropHeight - 1.0}) {
-      const Eigen::Vector2d p = shift + a * (X * u + Y * v);
-      if (!(p.x() >= 0 && p.y() >= 0 && p.x() <= gray.cols - 1 && p.y() <= gray.rows - 1)) return false;
-    }
-  }
-  const cv::Matx23d toFrame(a * u.x(), a * v.x(), shift.x(), a * u.y(), a * v.y(), shift.y());
-  cv::warpAffine(gray, crop, toFrame, cv::Size(kCropWidth, kCropHeight), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                 cv::BORDER_REPLICATE);
-  return true;
+  const Eigen::Vector2d origin = centre - a * (cx * u + cy * v);
+  return appearance::frameCrop(gray, origin, u, v, a, cv::Size(kCropWidth, kCropHeight), crop);
 }
 
 }  // namespace

@@ -31,17 +31,8 @@ bool mouthCrop(const cv::Mat& gray, const Eigen::Vector2d& left, const Eigen::Ve
   const double a = width / kMouthPixels;
   // Crop (cx, top) is the corner midpoint: kAbove mouth widths of the crop lie above it.
   const double cx = 0.5 * (kCropWidth - 1), cy = kAbove * kMouthPixels;
-  const Eigen::Vector2d shift = 0.5 * (left + right) - a * (cx * u + cy * v);
-  for (const double X : {0.0, kCropWidth - 1.0}) {
-    for (const double Y : {0.0, kCropHeight - 1.0}) {
-      const Eigen::Vector2d p = shift + a * (X * u + Y * v);
-      if (!(p.x() >= 0 && p.y() >= 0 && p.x() <= gray.cols - 1 && p.y() <= gray.rows - 1)) return false;
-    }
-  }
-  const cv::Matx23d toFrame(a * u.x(), a * v.x(), shift.x(), a * u.y(), a * v.y(), shift.y());
-  cv::warpAffine(gray, crop, toFrame, cv::Size(kCropWidth, kCropHeight), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                 cv::BORDER_REPLICATE);
-  return true;
+  const Eigen::Vector2d origin = 0.5 * (left + right) - a * (cx * u + cy * v);
+  return appearance::frameCrop(gray, origin, u, v, a, cv::Size(kCropWidth, kCropHeight), crop);
 }
 
 }  // namespace
