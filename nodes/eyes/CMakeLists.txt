@@ -2,5 +2,5 @@
 # rotation from the pupil, the head pose and an eyeball model, and ARKit's eyeLook* weights;
 # the lid opening from the eye's pixels (eyeBlink); the mouth opening from its pixels (jawOpen).
 dde_module(eyes
-  SOURCES pupil.cpp gaze.cpp eyelid.cpp mouth.cpp eye_reading_node.cpp
+  SOURCES pupil.cpp gaze.cpp eyelid.cpp mouth.cpp mouth_shape.cpp eye_reading_node.cpp
   LINK dde_types dde_framework dde_appearance dde_face_model Eigen3::Eigen ${OpenCV_LIBS})

@@ -1,7 +1,9 @@
 // PostProcessing: the paper's §4.3 on each face. The regressed shape vector refined against
 // the regressed landmarks (E_fit), held near the regression (E_reg) and near the two frames
-// before (E_tm), with e kept in [0, 1]; nodes/postprocess/postprocessor.h. The landmarks
-// stay the regressed ones; the pose and the blendshapes become the refined ones. With a mouth
+// before (E_tm), with e kept in [0, 1]; nodes/postprocess/postprocessor.h. The mouth's
+// landmarks 48-67 are first read from the frame's pixels at the regressed corners
+// (nodes/eyes/mouth_shape.h), where the DDE regressor is least precise; the landmarks out are
+// those the fit took, the pose and the blendshapes the refined ones. With a mouth
 // model (nodes/eyes/mouth.h) the inner-lip opening read from the frame's pixels, at the
 // regressed mouth corners, is one more term of the fit (E_mouth, postprocessor.h): the face
 // model's expressions and the other landmarks split it between the jaw and the lips. Off by
@@ -12,6 +14,7 @@
 
 #include "framework/node.h"
 #include "nodes/eyes/mouth.h"
+#include "nodes/eyes/mouth_shape.h"
 #include "nodes/face_model/face_model.h"
 #include "nodes/postprocess/postprocessor.h"
 #include "nodes/types/track_state.h"
@@ -57,7 +60,15 @@ class PostProcessingNode : public Node {
         .param<double>("mouth_shape_regularization", -1.0,
                        "with mouth_model: w_reg of jawOpen, mouthUpperUp and mouthLowerDown; negative: "
                        "expression_regularization's")
-        .range(-1, 1e6);
+        .range(-1, 1e6)
+        .param<std::string>("mouth_shape_model", "models/mouth_shape.bin",
+                            "the mouth-shape reader (dde train --config models/mouth_shape.yaml) whose mouth, read "
+                            "from the frame at the regressed corners, the fit and the output landmarks take; empty: "
+                            "the regressed mouth")
+        .param<double>("mouth_shape_share", 1.0,
+                       "with mouth_shape_model: the read mouth's share of the mouth landmarks 48-67 (0: the "
+                       "regressed ones, 1: the read ones)")
+        .range(0, 1);
   }
 
   void open(const NodeParams& params) override {
@@ -75,6 +86,11 @@ class PostProcessingNode : public Node {
       options_.innerLipWeight = params.get<double>("inner_lip_weight");
       options_.mouthShapeRegularizationWeight = params.get<double>("mouth_shape_regularization");
     }
+    const std::string shapePath = params.get<std::string>("mouth_shape_model");
+    if (!shapePath.empty()) {
+      mouthShape_ = std::make_unique<eyes::MouthShapeModel>(eyes::MouthShapeModel::load(shapePath));
+      mouthShapeShare_ = params.get<double>("mouth_shape_share");
+    }
   }
 
   void process(ProcessContext& ctx) override {
@@ -83,7 +99,13 @@ class PostProcessingNode : public Node {
       FaceTrack& face = out.faces[i];
       auto state = editState(face);
       const postprocess::PostProcessor post(*state->evaluator, options_);
-      const Eigen::Matrix2Xd landmarks = face.landmarks.transpose();
+      Eigen::Matrix2Xd landmarks = face.landmarks.transpose();
+      if (mouthShape_) {
+        if (const auto read = mouthShape_->read(state->gray, eyes::mouthLandmarks(landmarks))) {
+          landmarks.middleCols<20>(48) += mouthShapeShare_ * (*read - landmarks.middleCols<20>(48));
+          face.landmarks = landmarks.transpose();
+        }
+      }
       std::optional<double> opening;
       if (mouth_) opening = mouth_->opening(state->gray, eyes::mouthLandmarks(landmarks));
       state->shape = post.process(state->shape, landmarks, state->camera, state->bindings,
@@ -101,6 +123,8 @@ class PostProcessingNode : public Node {
   std::unique_ptr<face::ArkitMapping> arkit_;
   postprocess::PostProcessOptions options_;
   std::unique_ptr<eyes::MouthModel> mouth_;  // the reader of E_mouth's opening; none: no term
+  std::unique_ptr<eyes::MouthShapeModel> mouthShape_;  // the reader of the mouth's landmarks; none: the regressed
+  double mouthShapeShare_ = 1;
 };
 DDE_NODE(PostProcessing, PostProcessingNode);
 

@@ -15,3 +15,6 @@ dde_test(mouth_test SOURCES mouth_test.cpp MODULES dde_eyes dde_dataset
   LINK dde_framework ${OpenCV_LIBS} TIMEOUT 120)
 add_executable(mouth_eval mouth_eval.cpp)
 dde_link_modules(mouth_eval dde_eyes dde_dataset dde_framework ${OpenCV_LIBS})
+# The mouth's landmarks from its pixels (nodes/eyes/mouth_shape.h).
+dde_test(mouth_shape_test SOURCES mouth_shape_test.cpp MODULES dde_eyes dde_dataset
+  LINK dde_framework ${OpenCV_LIBS} TIMEOUT 120)

@@ -1,9 +1,14 @@
-// The pupil locator's, the gaze's and the eyelid model's cost per eye, one core (the tracker runs ~200 frames/s,
+// The pupil locator's, the gaze's and the eyelid model's cost per eye, and the mouth-shape reader's per face, one core (the tracker runs ~200 frames/s,
 // two eyes each): drawn eyes as wide as the sample clips' (~18 px) and twice that.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
+#include <opencv2/core.hpp>
+
 #include "nodes/eyes/eyelid.h"
 #include "nodes/eyes/gaze.h"
+#include "nodes/eyes/mouth_shape.h"
 #include "nodes/eyes/pupil.h"
 #include "tests/eyes/synthetic_eye.h"
 
@@ -44,5 +49,22 @@ void BM_EyelidOpening(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_EyelidOpening)->Arg(18)->Arg(40)->Unit(benchmark::kMicrosecond);
+
+// The mouth-shape reader (nodes/eyes/mouth_shape.h) on a random-textured frame, per face: a
+// mouth ARG px wide (the sample clips' are ~45 px).
+void BM_MouthShape(benchmark::State& state) {
+  cv::Mat gray(300, 300, CV_8UC1);
+  cv::randu(gray, 0, 255);
+  const double width = static_cast<double>(state.range(0));
+  dde::eyes::MouthPoints mouth;
+  for (int i = 0; i < 20; ++i) mouth.col(i) = Eigen::Vector2d(150 + width * std::cos(i * 0.3) / 2, 150 + width * std::sin(i * 0.3) / 4);
+  mouth.col(0) = Eigen::Vector2d(150 - width / 2, 150), mouth.col(6) = Eigen::Vector2d(150 + width / 2, 150);
+  const auto model = dde::eyes::MouthShapeModel::load(DDE_SOURCE_DIR "/models/mouth_shape.bin");
+  for (auto _ : state) {
+    auto read = model.read(gray, mouth);
+    benchmark::DoNotOptimize(read);
+  }
+}
+BENCHMARK(BM_MouthShape)->Arg(45)->Arg(120)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -229,7 +229,24 @@ TEST(PostProcessing, KeepsTheExpressionInZeroOne) {
   EXPECT_GE(out.state->shape.expression.minCoeff(), 0.0);
   EXPECT_LE(out.state->shape.expression.maxCoeff(), 1.0);
   for (double weight : out.blendshapes) EXPECT_TRUE(weight >= 0 && weight <= 1) << weight;
-  EXPECT_EQ(out.landmarks, face.landmarks) << "the landmarks stay the regressed ones";
+  EXPECT_EQ(out.landmarks.topRows(48), face.landmarks.topRows(48)) << "the landmarks but the mouth stay the regressed ones";
+}
+
+TEST(PostProcessing, FitsTheMouthReadFromThePixelsOrWithoutAReaderTheRegressedOne) {
+  const Eigen::VectorXd e = Eigen::VectorXd::Constant(face::kExpressionCount, 0.1);
+  const FaceTrack face = modelFace(0, 1, e);
+  for (const bool reader : {true, false}) {
+    const std::map<std::string, std::string> params =
+        reader ? std::map<std::string, std::string>{} : std::map<std::string, std::string>{{"mouth_shape_model", ""}};
+    NodeRunner post("PostProcessing", params);
+    post.push("TRACKS", tracksOf(0, {face}), 0);
+    post.run();
+    const FaceTrack out = post.values<FaceTracks>("TRACKS").front().faces.front();
+    const double moved = (out.landmarks.middleRows<20>(48) - face.landmarks.middleRows<20>(48)).cwiseAbs().maxCoeff();
+    if (reader) EXPECT_GT(moved, 0.01) << "the mouth is the one read from the frame";
+    else EXPECT_EQ(moved, 0.0) << "no reader: the regressed mouth";
+    EXPECT_EQ(out.landmarks.topRows(48), face.landmarks.topRows(48));
+  }
 }
 
 TEST(TrackCheck, PassesOnFacesAndEndsLostOnes) {

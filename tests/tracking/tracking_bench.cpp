@@ -19,8 +19,9 @@ namespace {
 
 // The main job's tracker stages (graphs/video.yaml) without its overlay and CSV; `regression`
 // names the regression node's type: DdeRegression, post-processed, or Cpr2dRegression (a
-// shape fit: no post-processing).
-std::string graphText(bool adaptation, const std::string& regression) {
+// shape fit: no post-processing); without `mouthReader` post-processing fits the regressed
+// mouth instead of the one read from the pixels (nodes/eyes/mouth_shape.h), as before it.
+std::string graphText(bool adaptation, const std::string& regression, bool mouthReader) {
   const bool dde = regression == "DdeRegression";
   std::string text =
       "max_in_flight: 4\n"
@@ -29,7 +30,9 @@ std::string graphText(bool adaptation, const std::string& regression) {
       "  - {name: detect, type: FaceDetection}\n"
       "  - {name: start, type: TrackStart}\n"
       "  - {name: regress, type: " + regression + "}\n"
-      + std::string(dde ? "  - {name: post, type: PostProcessing}\n" : "") +
+      + std::string(!dde ? ""
+                    : mouthReader ? "  - {name: post, type: PostProcessing}\n"
+                                  : "  - {name: post, type: PostProcessing, params: {mouth_shape_model: \"\"}}\n") +
       "  - {name: check, type: TrackCheck}\n"
       "  - {name: eyes, type: EyeReading}\n"
       "  - {name: select, type: FrameSelection}\n"
@@ -59,9 +62,9 @@ std::string graphText(bool adaptation, const std::string& regression) {
   return text;
 }
 
-void runTracking(benchmark::State& state, bool adaptation, const std::string& regressor) {
+void runTracking(benchmark::State& state, bool adaptation, const std::string& regressor, bool mouthReader = true) {
   const auto file = std::filesystem::temp_directory_path() / "dde_tracking_bench.yaml";
-  std::ofstream(file) << graphText(adaptation, regressor);
+  std::ofstream(file) << graphText(adaptation, regressor, mouthReader);
   const GraphLoadResult loaded = loadGraph(file);
   if (!loaded.ok()) {
     state.SkipWithError(loaded.errors.front().message.c_str());
@@ -93,6 +96,9 @@ BENCHMARK_CAPTURE(runTracking, cpr2d_adaptation_on, true, "Cpr2dRegression")->Un
 BENCHMARK_CAPTURE(runTracking, cpr2d_adaptation_off, false, "Cpr2dRegression")->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK_CAPTURE(runTracking, dde_adaptation_on, true, "DdeRegression")->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK_CAPTURE(runTracking, dde_adaptation_off, false, "DdeRegression")->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(runTracking, dde_adaptation_on_regressed_mouth, true, "DdeRegression", false)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
 
 }  // namespace
 }  // namespace dde

@@ -22,6 +22,8 @@
 #include "nodes/training/dlib_peer.h"
 #include "nodes/training/landmark_metrics.h"
 #include "nodes/regression/landmark_model_2d.h"
+#include "nodes/eyes/mouth.h"
+#include "nodes/eyes/mouth_shape.h"
 #include "tools/dde/args.h"
 #include "tools/dde/command.h"
 #include "tools/dde/teacher_labels.h"
@@ -83,6 +85,9 @@ int runEval(const std::vector<std::string>& args) {
                 "also evaluate this DDE regressor (models/dde.bin): the 2D landmarks are fitted with a shape "
                 "vector (mean identity; focal length 10 face sizes, the median of the training fits) and "
                 "regressed from there; its predictions are the ones written to PRED_DIR");
+  parser.option("mouth-shape", "FILE",
+                "with --dde: also evaluate the DDE regressor's landmarks with the mouth (48-67) read by this "
+                "mouth-shape reader at their corners, as post-processing reads it (models/mouth_shape.bin)");
   parser.option("dde-passes", "N",
                 "DDE regressions per face, each starting from the previous one (measured: more passes are "
                 "less accurate on photos, models/dde.md)", "1");
@@ -171,6 +176,12 @@ int runEval(const std::vector<std::string>& args) {
   const fs::path outDir = parser.get("out");
   MethodResult mine{"dde cpr2d", {}, 0, 0};
   MethodResult dde3d{"dde DDE regressor (from cpr2d)", {}, 0, 0};
+  MethodResult ddeMouth{"dde DDE + mouth reader", {}, 0, 0};
+  std::optional<eyes::MouthShapeModel> mouthShape;
+  if (parser.has("mouth-shape")) {
+    if (!ddeModel) throw std::runtime_error("dde eval: --mouth-shape reads the mouth at the DDE regressor's corners: give --dde too");
+    mouthShape.emplace(eyes::MouthShapeModel::load(parser.get("mouth-shape")));
+  }
   MethodResult dlibSame{detect ? std::string("dlib ERT (same ") + parser.get("detector") + " box)"
                                : std::string("dlib ERT (same landmark box)"),
                         {}, 0, 0};
@@ -222,6 +233,17 @@ int runEval(const std::vector<std::string>& args) {
         dde3d.seconds += std::chrono::duration<double>(Clock::now() - ddeBegin).count();
         ++dde3d.runs;
         dde3d.add(written, truth);
+        if (mouthShape) {
+          const auto mouthBegin = Clock::now();
+          regression::Points2d withMouth = written;
+          if (const auto read = mouthShape->read(gray, eyes::mouthLandmarks(written.transpose())))
+            withMouth.middleRows<20>(48) = read->transpose();
+          ddeMouth.seconds += std::chrono::duration<double>(Clock::now() - mouthBegin).count() +
+                              std::chrono::duration<double>(mouthBegin - ddeBegin).count();
+          ++ddeMouth.runs;
+          ddeMouth.add(withMouth, truth);
+          written = withMouth;
+        }
       }
       const fs::path file = (outDir / (face.name + ".pts")).lexically_normal();
       if (file.lexically_relative(outDir.lexically_normal()).string().starts_with(".."))
@@ -232,6 +254,7 @@ int runEval(const std::vector<std::string>& args) {
     } else {
       mine.errors.push_back(std::nullopt);
       if (ddeModel) dde3d.errors.push_back(std::nullopt);
+      if (mouthShape) ddeMouth.errors.push_back(std::nullopt);
     }
     // A dlib predictor given the same box as ours (none: an undetected face).
     auto peerOnSameBox = [&](const regression::DlibLandmarkPeer& peer, MethodResult& result) {
@@ -279,6 +302,7 @@ int runEval(const std::vector<std::string>& args) {
               "fail@0.08", "ms/face");
   printRow(mine);
   if (ddeModel) printRow(dde3d);
+  if (mouthShape) printRow(ddeMouth);
   if (dlibTrained) printRow(dlibSameFaces);
   if (dlib) {
     printRow(dlibSame);
@@ -287,7 +311,7 @@ int runEval(const std::vector<std::string>& args) {
   std::printf("\nby region, mean point error / outer-eye-corner distance over the detected faces:\n%-34s", "method");
   for (int r = 0; r < teacher::kRegionCount; ++r) std::printf(" %7s", teacher::regionName(static_cast<teacher::Region>(r)));
   std::printf("\n");
-  for (const MethodResult* method : {&mine, &dde3d, &dlibSameFaces, &dlibSame, &dlibOwn}) {
+  for (const MethodResult* method : {&mine, &dde3d, &ddeMouth, &dlibSameFaces, &dlibSame, &dlibOwn}) {
     if (method->predicted.empty()) continue;
     const auto regions = teacher::regionErrors(method->predicted, method->truth);
     std::printf("%-34s", method->label.c_str());

@@ -31,6 +31,7 @@
 #include "nodes/detection/face_detector.h"
 #include "nodes/eyes/eyelid.h"
 #include "nodes/eyes/mouth.h"
+#include "nodes/eyes/mouth_shape.h"
 #include "nodes/face_model/face_model.h"
 #include "nodes/fitting/expression_synthesis.h"
 #include "nodes/fitting/fit_cache.h"
@@ -540,6 +541,91 @@ int trainMouth(const cli::ArgParser& parser) {
   return 0;
 }
 
+// Each face and its mirror, read with a progress line.
+std::vector<eyes::MouthShapeFace> mouthShapeFaces(const std::vector<dataset::LabelledFace>& faces, const char* what) {
+  std::vector<eyes::MouthShapeFace> out;
+  const Progress progress(std::string(what) + " mouths, faces", faces.size(), 200);
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    cv::Mat gray = cv::imread(faces[i].image.string(), cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) throw std::runtime_error("cannot read image " + faces[i].image.string());
+    cv::Mat flipped;
+    cv::flip(gray, flipped, 1);
+    out.push_back({gray, eyes::mouthLandmarks(faces[i].points.transpose())});
+    out.push_back({flipped, eyes::mouthLandmarks(dataset::mirrorLandmarks(faces[i].points, gray.cols).transpose())});
+    progress.done(i + 1);
+  }
+  return out;
+}
+
+int trainMouthShape(const cli::ArgParser& parser) {
+  regression::TrainingConfigReader reader(parser.get("config"));
+  const YAML::Node& root = reader.root();
+  reader.onlyKeys(root, "(top level)", {"model", "crop", "crops", "components"});
+  const eyes::EyelidTrainingConfig crops = readCrops(reader);
+  eyes::MouthShapeTrainingConfig config;
+  config.jitters = crops.jitters, config.jitterSigma = crops.jitterSigma, config.ridge = crops.ridge, config.seed = crops.seed;
+  const auto crop = root["crop"];
+  reader.onlyKeys(crop, "crop", {"pixels", "cell"});
+  reader.read(crop, "crop", "pixels", config.pixels, 8, 64);
+  reader.read(crop, "crop", "cell", config.cell, 2, 16);
+  const auto components = root["components"];
+  reader.onlyKeys(components, "components", {"variance", "crop_stages", "point_stages", "patch"});
+  reader.read(components, "components", "variance", config.variance, 0.5, 1);
+  reader.read(components, "components", "crop_stages", config.cropStages, 1, 5);
+  reader.read(components, "components", "point_stages", config.pointStages, 0, 5);
+  reader.read(components, "components", "patch", config.patch, 0.05, 1);
+  const fs::path out = parser.has("out") ? parser.get("out") : "models/mouth_shape.bin";
+  const fs::path teacherDir = parser.has("teacher") ? fs::path(parser.get("teacher")) : fs::path("build/teacher/frames");
+  const auto start = std::chrono::steady_clock::now();
+  const auto [train, validation] = loadSplits(parser);
+  auto faces = mouthShapeFaces(train, "training");
+  auto teacherLoad = dataset::loadFolder(teacherDir);
+  for (const auto& error : teacherLoad.errors) std::cerr << "dde train: skipping " << error << "\n";
+  std::vector<std::string> folders;
+  for (const auto& face : teacherLoad.faces) folders.push_back(folderOf(face.name));
+  checkTeacherFolders(folders, teacherDir.string(), parser.get("teacher-pool"));
+  const std::size_t photoFaces = faces.size();
+  const auto teacherFaces = mouthShapeFaces(teacherLoad.faces, "teacher");
+  faces.insert(faces.end(), teacherFaces.begin(), teacherFaces.end());
+  const eyes::MouthShapeModel model = eyes::trainMouthShapeModel(faces, config);
+  model.save(out);
+
+  // Validation photos, corners jittered as in training: the mean point error over the outer
+  // eye-corner distance, of the reading and of the mean shape at the same corners.
+  std::mt19937 random(config.seed + 1);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  double readError = 0, meanError = 0, innerRead = 0, innerMean = 0;
+  int read = 0;
+  for (const auto& face : validation) {
+    const cv::Mat gray = cv::imread(face.image.string(), cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) throw std::runtime_error("cannot read image " + face.image.string());
+    const Eigen::Matrix2Xd points = face.points.transpose();
+    const eyes::MouthPoints labelled = eyes::mouthLandmarks(points);
+    const double width = (labelled.col(6) - labelled.col(0)).norm(), eyes = dataset::interOcularDistance(face.points);
+    eyes::MouthPoints placed = labelled;
+    placed.col(0) += config.jitterSigma * width * Eigen::Vector2d(normal(random), normal(random));
+    placed.col(6) += config.jitterSigma * width * Eigen::Vector2d(normal(random), normal(random));
+    const auto reading = model.read(gray, placed);
+    if (!reading || !(eyes > 0)) continue;
+    const eyes::MouthPoints meanShape = eyes::fromCornerFrame(model.stages.front().mean, placed.col(0), placed.col(6));
+    const Eigen::ArrayXd r = (*reading - labelled).colwise().norm().transpose().array() / eyes,
+                         m = (meanShape - labelled).colwise().norm().transpose().array() / eyes;
+    readError += r.mean(), meanError += m.mean(), innerRead += r.tail(8).mean(), innerMean += m.tail(8).mean();
+    ++read;
+  }
+  if (read > 0)
+    std::printf("validation (%d photos, jittered corners): mouth point error %.2f%% (inner lips %.2f%%) of the eye-corner "
+                "distance; the mean shape at the same corners %.2f%% (%.2f%%)\n",
+                read, 100 * readError / read, 100 * innerRead / read, 100 * meanError / read, 100 * innerMean / read);
+  for (const auto& stage : model.stages)
+    std::printf("%s stage: %d components\n", stage.atPoints ? "point" : "crop", static_cast<int>(stage.basis.cols()));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("trained %s: %zu mouths and mirrors (%zu of %zu photos, %zu of %zu teacher frames), %d placements each, %.0f s\n",
+              out.string().c_str(), faces.size(), photoFaces, train.size(), teacherFaces.size(), teacherLoad.faces.size(),
+              config.jitters, seconds);
+  return 0;
+}
+
 appearance::FaceAppearanceConfig loadAppearanceConfig(const fs::path& file) {
   regression::TrainingConfigReader reader(file);
   const YAML::Node& root = reader.root();
@@ -654,6 +740,7 @@ int runTrain(const std::vector<std::string>& args) {
   if (kind == "landmarks2d") return trainLandmarks2d(parser);
   if (kind == "eyelids") return trainEyelids(parser);
   if (kind == "mouth") return trainMouth(parser);
+  if (kind == "mouth_shape") return trainMouthShape(parser);
   if (kind == "appearance") return trainAppearance(parser);
   if (kind == "dlib-ert") return trainDlibErt(parser);
   throw std::runtime_error(parser.get("config") + ": model: expected landmarks2d, dde, eyelids, mouth, appearance or dlib-ert, got '" +
