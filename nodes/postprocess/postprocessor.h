@@ -13,11 +13,10 @@
 //
 // E_fit carries the priors of the fits the regressor was trained on, so that the e it gives
 // the regressed landmarks means what e meant in training: the same landmark evidence switches
-// a shape on. e has its own w_reg: the regressed landmarks hardly show the subtle smiles of
-// the sample clips, so with the paper's 5 the fit to them drew the smile to 0, while the
-// regressed e itself follows MediaPipe's mouthSmile (correlation 0.95 on cap12_edit); at 50 it
-// keeps the regressed expression and E_fit still moves e where the landmarks clearly say so
-// (models/expressions.md).
+// a shape on. e has its own w_reg, the paper's 5 again since the mouth is read from the pixels
+// (nodes/eyes/mouth_shape.h): with the DDE regressor's own mouth, which hardly shows the
+// sample clips' subtle smiles, 5 drew the smile to 0 and 50 was kept; with the read mouth, 5
+// lets E_fit move e where the landmarks say so (models/expressions.md, stage 14).
 //
 // Units: E_fit is in pixels². The parts of P are not (e is unitless, R radians, t cm), so
 // E_reg and E_tm weigh each coordinate by its effect on the landmarks: the squared norm of its
@@ -44,7 +43,7 @@ namespace dde::postprocess {
 struct PostProcessOptions {
   double regularizationWeight = 5.0;  // w_reg of the pose (R, t), paper §4.3
   double temporalWeight = 1.0;        // w_tm of the pose, paper §4.3
-  double expressionRegularizationWeight = 50.0;  // w_reg of the expression e (measured: models/expressions.md)
+  double expressionRegularizationWeight = 5.0;  // w_reg of the expression e (measured: models/expressions.md)
   double expressionTemporalWeight = 1.0;        // w_tm of the expression e
   // The training fits' expression priors (fitting::FitOptions): landmark noise σ as a fraction
   // of the face size (the landmark box's larger side) and the sparsity w_s.

@@ -19,8 +19,9 @@ namespace {
 
 // The main job's tracker stages (graphs/video.yaml) without its overlay and CSV; `regression`
 // names the regression node's type: DdeRegression, post-processed, or Cpr2dRegression (a
-// shape fit: no post-processing); without `mouthReader` post-processing fits the regressed
-// mouth instead of the one read from the pixels (nodes/eyes/mouth_shape.h), as before it.
+// shape fit: no post-processing); without `mouthReader` post-processing is the main job's of
+// 22 Dec, before the mouth reader (nodes/eyes/mouth_shape.h): the regressed mouth, and the
+// expressions' w_reg 50 (models/expressions.md, stage 14).
 std::string graphText(bool adaptation, const std::string& regression, bool mouthReader) {
   const bool dde = regression == "DdeRegression";
   std::string text =
@@ -32,7 +33,8 @@ std::string graphText(bool adaptation, const std::string& regression, bool mouth
       "  - {name: regress, type: " + regression + "}\n"
       + std::string(!dde ? ""
                     : mouthReader ? "  - {name: post, type: PostProcessing}\n"
-                                  : "  - {name: post, type: PostProcessing, params: {mouth_shape_model: \"\"}}\n") +
+                                  : "  - {name: post, type: PostProcessing, params: {mouth_shape_model: \"\", "
+                                    "expression_regularization: 50}}\n") +
       "  - {name: check, type: TrackCheck}\n"
       "  - {name: eyes, type: EyeReading}\n"
       "  - {name: select, type: FrameSelection}\n"
