@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <sstream>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 
 #include "framework/binary_io.h"
@@ -16,7 +16,8 @@ namespace dde::eyes {
 
 namespace {
 
-constexpr int kShapeSize = 40;
+constexpr int kPoints = 20;  // iBUG 48-67
+constexpr int kShapeSize = 2 * kPoints;
 constexpr double kCropSize = 1.6;  // mouth widths, wide and tall
 constexpr double kAbove = 0.6;     // mouth widths of the crop above the corner line
 const BinaryFormat kFileFormat{"DDEMSHAP", 1, "mouth shape model",
@@ -60,7 +61,7 @@ Eigen::VectorXf toCornerFrame(const MouthPoints& mouth, const Eigen::Vector2d& f
   const CornerFrame f(from, to);
   Eigen::VectorXf shape(kShapeSize);
   const double scale = f.width > 0 ? 1 / f.width : 0;
-  for (int i = 0; i < 20; ++i) {
+  for (int i = 0; i < kPoints; ++i) {
     const Eigen::Vector2d d = mouth.col(i) - f.origin;
     shape[2 * i] = static_cast<float>(d.dot(f.u) * scale);
     shape[2 * i + 1] = static_cast<float>(d.dot(f.v) * scale);
@@ -71,7 +72,7 @@ Eigen::VectorXf toCornerFrame(const MouthPoints& mouth, const Eigen::Vector2d& f
 MouthPoints fromCornerFrame(const Eigen::VectorXf& shape, const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
   const CornerFrame f(from, to);
   MouthPoints mouth;
-  for (int i = 0; i < 20; ++i)
+  for (int i = 0; i < kPoints; ++i)
     mouth.col(i) = f.origin + f.width * (shape[2 * i] * f.u + shape[2 * i + 1] * f.v);
   return mouth;
 }
@@ -105,9 +106,9 @@ Eigen::VectorXf MouthShapeModel::pointFeatures(const cv::Mat& gray, const MouthP
   const Eigen::Vector2d u = (mouth.col(6) - mouth.col(0)) / width, v(-u.y(), u.x());
   const double a = patch * width / kPatchPixels, half = 0.5 * (kPatchPixels - 1);
   const int per = kPatchLayout.count();
-  Eigen::VectorXf f(20 * per);
+  Eigen::VectorXf f(kPoints * per);
   cv::Mat crop;
-  for (int i = 0; i < 20; ++i) {
+  for (int i = 0; i < kPoints; ++i) {
     if (!appearance::frameCrop(gray, mouth.col(i) - a * half * (u + v), u, v, a, cv::Size(kPatchPixels, kPatchPixels),
                                crop))
       return {};
@@ -166,7 +167,7 @@ MouthShapeModel MouthShapeModel::load(const std::filesystem::path& file) {
   if (!(model.patch > 0.01 && model.patch < 2)) in.fail("has an implausible patch size");
   const int stageCount = in.get<std::int32_t>("stage count");
   if (stageCount < 1 || stageCount > 10) in.fail("has an implausible stage count");
-  const Eigen::Index cropFeatures = model.featureCount(), pointFeatures = 20 * kPatchLayout.count();
+  const Eigen::Index cropFeatures = model.featureCount(), pointFeatures = kPoints * kPatchLayout.count();
   const auto read = [&](const char* what, Eigen::Index rows, Eigen::Index cols) {
     const auto values = in.getVector<float>(what, 1 << 22);
     if (static_cast<Eigen::Index>(values.size()) != rows * cols) in.fail(std::string("has the wrong size of ") + what);
@@ -198,8 +199,8 @@ MouthShapeModel MouthShapeModel::load(const std::filesystem::path& file) {
 
 std::uint64_t MouthShapeTrainingConfig::fingerprint() const {
   std::ostringstream text;
-  text << "mouth shape " << pixels << ' ' << cell << ' ' << cropStages << ' ' << pointStages << ' ' << patch << ' ' << jitters << ' ' << jitterSigma << ' '
-       << ridge << ' ' << variance << ' ' << seed;
+  text << "mouth shape " << pixels << ' ' << cell << ' ' << cropStages << ' ' << pointStages << ' ' << patch << ' '
+       << jitters << ' ' << jitterSigma << ' ' << ridge << ' ' << variance << ' ' << seed;
   return fnv1a64(text.str());
 }
 
@@ -210,7 +211,7 @@ struct Sample {
   Eigen::VectorXf shape;     // the labelled mouth in their frame
 };
 
-// One stage: the samples' shape components, their regression, and its reading lines.
+// One stage: the principal components of the samples' targets and their ridge regression.
 MouthShapeStage fitStage(const std::vector<Sample>& samples, const MouthShapeTrainingConfig& config) {
   if (samples.size() < 2) throw std::runtime_error("mouth shape training: fewer than two mouth crops");
   const auto n = static_cast<double>(samples.size());
@@ -264,7 +265,8 @@ MouthShapeStage fitStage(const std::vector<Sample>& samples, const MouthShapeTra
 MouthShapeModel trainMouthShapeModel(const std::vector<MouthShapeFace>& faces, const MouthShapeTrainingConfig& config) {
   MouthShapeModel model;
   model.pixels = config.pixels, model.cell = config.cell, model.patch = config.patch;
-  if (config.cropStages < 1) throw std::invalid_argument("mouth shape training: the first stage must read the corners' crop");
+  if (config.cropStages < 1)
+    throw std::invalid_argument("mouth shape training: the first stage must read the corners' crop");
   model.trainingFingerprint = config.fingerprint();
   // The first stage's placements: each face's labelled corners, and jittered ones.
   struct Placement {
@@ -332,7 +334,8 @@ MouthShapeModel trainMouthShapeModel(const std::vector<MouthShapeFace>& faces, c
     current = std::move(next), faceOf = std::move(nextFace);
     if (!atPoints) {
       placements.clear();
-      for (std::size_t j = 0; j < current.size(); ++j) placements.push_back({faceOf[j], current[j].col(0), current[j].col(6)});
+      for (std::size_t j = 0; j < current.size(); ++j)
+        placements.push_back({faceOf[j], current[j].col(0), current[j].col(6)});
     }
   }
   return model;

@@ -1,5 +1,6 @@
-// The pupil locator's, the gaze's and the eyelid model's cost per eye, and the mouth-shape reader's per face, one core (the tracker runs ~200 frames/s,
-// two eyes each): drawn eyes as wide as the sample clips' (~18 px) and twice that.
+// The pupil locator's, the gaze's and the eyelid model's cost per eye, one core (the tracker
+// runs ~200 frames/s, two eyes each): drawn eyes as wide as the sample clips' (~18 px) and
+// twice that; and the mouth-shape reader's per face.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -57,7 +58,8 @@ void BM_MouthShape(benchmark::State& state) {
   cv::randu(gray, 0, 255);
   const double width = static_cast<double>(state.range(0));
   dde::eyes::MouthPoints mouth;
-  for (int i = 0; i < 20; ++i) mouth.col(i) = Eigen::Vector2d(150 + width * std::cos(i * 0.3) / 2, 150 + width * std::sin(i * 0.3) / 4);
+  for (int i = 0; i < 20; ++i)
+    mouth.col(i) = Eigen::Vector2d(150 + width * std::cos(i * 0.3) / 2, 150 + width * std::sin(i * 0.3) / 4);
   mouth.col(0) = Eigen::Vector2d(150 - width / 2, 150), mouth.col(6) = Eigen::Vector2d(150 + width / 2, 150);
   const auto model = dde::eyes::MouthShapeModel::load(DDE_SOURCE_DIR "/models/mouth_shape.bin");
   for (auto _ : state) {

@@ -486,21 +486,27 @@ std::pair<eyes::MouthTrainingConfig, bool> loadMouthConfig(const fs::path& file)
   return {config, line == "teacher"};
 }
 
+// The teacher-labelled frames of the pool's training clips (--teacher, default
+// build/teacher/frames): they hold the open mouths the photos lack.
+std::vector<dataset::LabelledFace> loadMouthTeacherFrames(const cli::ArgParser& parser) {
+  const fs::path dir = parser.has("teacher") ? fs::path(parser.get("teacher")) : fs::path("build/teacher/frames");
+  auto load = dataset::loadFolder(dir);
+  for (const auto& error : load.errors) std::cerr << "dde train: skipping " << error << "\n";
+  std::vector<std::string> folders;
+  for (const auto& face : load.faces) folders.push_back(folderOf(face.name));
+  checkTeacherFolders(folders, dir.string(), parser.get("teacher-pool"));
+  return load.faces;
+}
+
 int trainMouth(const cli::ArgParser& parser) {
   const auto [config, lineOnTeacher] = loadMouthConfig(parser.get("config"));
   const fs::path out = parser.has("out") ? parser.get("out") : "build/mouth.bin";
-  const fs::path teacherDir = parser.has("teacher") ? fs::path(parser.get("teacher")) : fs::path("build/teacher/frames");
   const auto start = std::chrono::steady_clock::now();
   const auto [train, validation] = loadSplits(parser);
   auto samples = mouthSamples(train, config.jitters, config.jitterSigma, config.seed, 0, false, "training");
-  // The teacher-labelled frames of the pool's training clips hold the open mouths the photos lack.
-  auto teacherLoad = dataset::loadFolder(teacherDir);
-  for (const auto& error : teacherLoad.errors) std::cerr << "dde train: skipping " << error << "\n";
-  std::vector<std::string> folders;
-  for (const auto& face : teacherLoad.faces) folders.push_back(folderOf(face.name));
-  checkTeacherFolders(folders, teacherDir.string(), parser.get("teacher-pool"));
+  const auto teacherFrames = loadMouthTeacherFrames(parser);
   const std::size_t photoSamples = samples.size();
-  const auto teacherSamples = mouthSamples(teacherLoad.faces, config.jitters, config.jitterSigma, config.seed + 7,
+  const auto teacherSamples = mouthSamples(teacherFrames, config.jitters, config.jitterSigma, config.seed + 7,
                                            static_cast<std::uint32_t>(train.size()), true, "teacher");
   samples.insert(samples.end(), teacherSamples.begin(), teacherSamples.end());
   const eyes::MouthModel model =
@@ -537,7 +543,7 @@ int trainMouth(const cli::ArgParser& parser) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("trained %s: %zu mouth crops (%zu from %zu photos, %zu from %zu teacher frames), %.0f s\n",
               out.string().c_str(), samples.size(), photoSamples, train.size(), teacherSamples.size(),
-              teacherLoad.faces.size(), seconds);
+              teacherFrames.size(), seconds);
   return 0;
 }
 
@@ -575,17 +581,11 @@ int trainMouthShape(const cli::ArgParser& parser) {
   reader.read(components, "components", "point_stages", config.pointStages, 0, 5);
   reader.read(components, "components", "patch", config.patch, 0.05, 1);
   const fs::path out = parser.has("out") ? parser.get("out") : "models/mouth_shape.bin";
-  const fs::path teacherDir = parser.has("teacher") ? fs::path(parser.get("teacher")) : fs::path("build/teacher/frames");
   const auto start = std::chrono::steady_clock::now();
   const auto [train, validation] = loadSplits(parser);
   auto faces = mouthShapeFaces(train, "training");
-  auto teacherLoad = dataset::loadFolder(teacherDir);
-  for (const auto& error : teacherLoad.errors) std::cerr << "dde train: skipping " << error << "\n";
-  std::vector<std::string> folders;
-  for (const auto& face : teacherLoad.faces) folders.push_back(folderOf(face.name));
-  checkTeacherFolders(folders, teacherDir.string(), parser.get("teacher-pool"));
-  const std::size_t photoFaces = faces.size();
-  const auto teacherFaces = mouthShapeFaces(teacherLoad.faces, "teacher");
+  const auto teacherFrames = loadMouthTeacherFrames(parser);
+  const auto teacherFaces = mouthShapeFaces(teacherFrames, "teacher");
   faces.insert(faces.end(), teacherFaces.begin(), teacherFaces.end());
   const eyes::MouthShapeModel model = eyes::trainMouthShapeModel(faces, config);
   model.save(out);
@@ -620,9 +620,9 @@ int trainMouthShape(const cli::ArgParser& parser) {
   for (const auto& stage : model.stages)
     std::printf("%s stage: %d components\n", stage.atPoints ? "point" : "crop", static_cast<int>(stage.basis.cols()));
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("trained %s: %zu mouths and mirrors (%zu of %zu photos, %zu of %zu teacher frames), %d placements each, %.0f s\n",
-              out.string().c_str(), faces.size(), photoFaces, train.size(), teacherFaces.size(), teacherLoad.faces.size(),
-              config.jitters, seconds);
+  std::printf("trained %s: %zu mouths (%zu photos and %zu teacher frames, each with its mirror), %d placements each, "
+              "%.0f s\n",
+              out.string().c_str(), faces.size(), train.size(), teacherFrames.size(), config.jitters, seconds);
   return 0;
 }
 
@@ -712,14 +712,14 @@ int runTrain(const std::vector<std::string>& args) {
                         "The configuration's `model:` key says which: landmarks2d (default; the 2D first-frame "
                         "regressor, from the labelled faces, mirrored as configured) or dde (the DDE shape-vector "
                         "regressor, from the fit cache of `dde fit`) or eyelids (the eye-opening regressor, from "
-                        "the labelled faces) or mouth (the mouth-opening reader, from the labelled faces and the teacher frames) or appearance (the face check behind each track's confidence, from the labelled faces) or dlib-ert "
+                        "the labelled faces) or mouth (the mouth-opening reader, from the labelled faces and the teacher frames) or mouth_shape (the mouth-shape reader post-processing fits, from the same) or appearance (the face check behind each track's confidence, from the labelled faces) or dlib-ert "
                         "(dlib's own ERT trainer on the 2D regressor's faces, the peer of `dde eval --dlib-trained`). The regressors write a checkpoint OUT.checkpoint after every stage "
                         "and resume from it when rerun with the same configuration.");
-  parser.option("config", "FILE", "training configuration (YAML): models/cpr2d.yaml, models/dde.yaml, models/eyelids.yaml, models/mouth.yaml or "
-                "models/appearance.yaml",
+  parser.option("config", "FILE", "training configuration (YAML): models/cpr2d.yaml, models/dde.yaml, models/eyelids.yaml, models/mouth.yaml, "
+                "models/mouth_shape.yaml or models/appearance.yaml",
                 "models/cpr2d.yaml");
   parser.option("out", "FILE", "model file to write (default: models/cpr2d.bin, models/dde.bin, models/eyelids.bin, build/mouth.bin, "
-                "models/appearance.bin or build/dlib_ert.dat)");
+                "models/mouth_shape.bin, models/appearance.bin or build/dlib_ert.dat)");
   parser.option("faces", "DIR", "labelled faces, all but dde (default: $DDE_DATA_DIR/faces)");
   parser.option("fits", "CACHE", "fit cache of the train split (from `dde fit`): dde, and landmarks2d with synthesis", "build/train.ddefit");
   parser.option("face-model", "FILE", "face model, dde and landmarks2d with synthesis (default: the one `dde model build` wrote)", "");
@@ -729,8 +729,8 @@ int runTrain(const std::vector<std::string>& args) {
                 "pairs.max_faces; dde counts a photo and its mirror as 2)");
   parser.option("teacher-fits", "CACHE", "dde: also train on these teacher-labelled frames (dde label clips, then dde fit "
                 "--split all --one-identity-per-folder)");
-  parser.option("teacher", "DIR", "landmarks2d, mouth: also train on these teacher-labelled frames and their mirrors (dde label "
-                "clips; mouth: default build/teacher/frames)");
+  parser.option("teacher", "DIR", "landmarks2d, mouth, mouth_shape: also train on these teacher-labelled frames and their "
+                "mirrors (dde label clips; mouth, mouth_shape: default build/teacher/frames)");
   parser.option("teacher-pool", "FILE", "the pool whose training clips alone --teacher and --teacher-fits may hold", "models/teacher.yaml");
   parser.flag("no-synthesis", "landmarks2d and dde: leave out the configuration's synthesized training faces");
   parser.flag("calibrate-only", "landmarks2d: only re-learn the detector box mappings of the model in --out, on the train split");
@@ -743,7 +743,7 @@ int runTrain(const std::vector<std::string>& args) {
   if (kind == "mouth_shape") return trainMouthShape(parser);
   if (kind == "appearance") return trainAppearance(parser);
   if (kind == "dlib-ert") return trainDlibErt(parser);
-  throw std::runtime_error(parser.get("config") + ": model: expected landmarks2d, dde, eyelids, mouth, appearance or dlib-ert, got '" +
+  throw std::runtime_error(parser.get("config") + ": model: expected landmarks2d, dde, eyelids, mouth, mouth_shape, appearance or dlib-ert, got '" +
                            kind + "'");
 }
 
