@@ -29,20 +29,25 @@ def opening(p):
     return gap / width if width > 0 else 0.0
 
 
-def clip_errors(frames, jsonl):
+def tracked_frames(frames, jsonl):
+    """(frame name, the tracker's 68 landmarks moved into that frame's label crop) for each
+    recorded frame with a face that FRAMES (a `dde label video` folder) labelled."""
     index = {}
     for line in open(os.path.join(frames, 'index.tsv')).read().splitlines()[1:]:
         f = line.split('\t')
         index[f[0]] = (float(f[4]), float(f[5]), float(f[6]))
-    errors = {r: [] for r in REGIONS}
-    ours, theirs = [], []
     for line in open(jsonl):
         record = json.loads(line)
         name = '%05d' % record['frame']
-        if name not in index or not record['faces']:
-            continue
-        x0, y0, s = index[name]
-        tracked = (np.array(record['faces'][0]['landmarks'], float) - [x0, y0]) * s
+        if name in index and record['faces']:
+            x0, y0, s = index[name]
+            yield name, (np.array(record['faces'][0]['landmarks'], float) - [x0, y0]) * s
+
+
+def clip_errors(frames, jsonl):
+    errors = {r: [] for r in REGIONS}
+    ours, theirs = [], []
+    for name, tracked in tracked_frames(frames, jsonl):
         label = read_pts(os.path.join(frames, name + '.pts'))
         eyes = np.linalg.norm(label[36] - label[45])
         distance = np.linalg.norm(tracked - label, axis=1) / eyes

@@ -44,8 +44,8 @@ double landmarkOpening(const Eigen::Matrix<double, 2, 6>& eye);
 // NaN measurement).
 double blinkWeight(double measured, double openAtZero, double openAtOne);
 
-// What the eyelid and the mouth readers (mouth.h) store: a ridge regression from a crop's
-// features to an opening, and the line that turns its reading back into an opening.
+// What the eyelid reader stores: a ridge regression from a crop's features to an opening, and
+// the line that turns its reading back into an opening.
 struct RidgeReading {
   Eigen::VectorXf weights;  // one per feature
   float bias = 0;

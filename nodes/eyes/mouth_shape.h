@@ -1,15 +1,14 @@
-// The mouth's 20 landmarks read from its pixels, as the eyelids' and the mouth's openings are
-// (eyelid.h, mouth.h): a crop placed by the two mouth corners alone, read by ridge regression to
-// the whole mouth's shape, so that the fit gets the lips' shape (how far each lip moves, round
-// against wide) where the DDE regressor's own mouth is least precise (models/expressions.md,
-// stage 14).
+// The mouth's 20 landmarks read from its pixels, as the eyelids' opening is (eyelid.h): from a
+// crop placed by the two mouth corners alone, by ridge regression, so that the fit gets the
+// lips' shape (how far each lip moves, round against wide) where the DDE regressor's own mouth
+// is least precise (models/expressions.md, stage 14).
 //
 // Method. A cascade of ridge regressions, each to the principal components of its target (one
 // regression with a column per component). The shape is written in the frame of the corners
 // that placed the crop (origin their midpoint, x towards iBUG 54, unit their distance), so the
-// corners' own error is read too. The crop stages read the shape from the opening reader's crop
-// (1.6 mouth widths wide and tall, from 0.6 above the corner line to 1.0 below it, turned with
-// it, `pixels` px per mouth width), each placed by the corners the one before read; then each
+// corners' own error is read too. The crop stages read the shape from a crop 1.6 mouth widths
+// wide and tall, from 0.6 above the corner line to 1.0 below it (room for a dropped jaw), turned
+// with it, `pixels` px per mouth width, each placed by the corners the one before read; then each
 // point stage reads the shape's correction from an 8 x 8 px patch about each point read so far,
 // as a supervised descent method does. The features are the eyelids'
 // (nodes/appearance/crop_features.h). Trained on the train split's photos and their mirrors
@@ -29,6 +28,9 @@
 namespace dde::eyes {
 
 using MouthPoints = Eigen::Matrix<double, 2, 20>;  // iBUG 48-67
+
+// The mouth's 20 landmarks of a 2 x 68 landmark matrix.
+inline MouthPoints mouthLandmarks(const Eigen::Matrix2Xd& points) { return points.middleCols<20>(48); }
 
 // The mouth in the frame of `from` (iBUG 48's place) and `to` (54's): 40 values x0 y0 x1 y1 ...;
 // fromCornerFrame is its inverse.

@@ -3,17 +3,12 @@
 // before (E_tm), with e kept in [0, 1]; nodes/postprocess/postprocessor.h. The mouth's
 // landmarks 48-67 are first read from the frame's pixels at the regressed corners
 // (nodes/eyes/mouth_shape.h), where the DDE regressor is least precise; the landmarks out are
-// those the fit took, the pose and the blendshapes the refined ones. With a mouth
-// model (nodes/eyes/mouth.h) the inner-lip opening read from the frame's pixels, at the
-// regressed mouth corners, is one more term of the fit (E_mouth, postprocessor.h): the face
-// model's expressions and the other landmarks split it between the jaw and the lips. Off by
-// default (models/expressions.md, stage 13).
+// those the fit took, the pose and the blendshapes the refined ones.
 //   YAML: - {name: post, type: PostProcessing}
 //         edges: regress.TRACKS -> post.TRACKS; post.TRACKS -> check.TRACKS
 #include <tbb/parallel_for.h>
 
 #include "framework/node.h"
-#include "nodes/eyes/mouth.h"
 #include "nodes/eyes/mouth_shape.h"
 #include "nodes/face_model/face_model.h"
 #include "nodes/postprocess/postprocessor.h"
@@ -43,24 +38,9 @@ class PostProcessingNode : public Node {
         .param<double>("expression_temporal", defaults.expressionTemporalWeight,
                        "w_tm of the expression: how far e is held near the two frames before")
         .range(0, 1e6)
-        .param<std::string>("mouth_model", "",
-                            "the mouth-opening reader (dde train --config models/mouth.yaml) whose reading is a term "
-                            "of the fit; empty: none")
-        .param<double>("mouth_weight", 100.0,
-                       "with mouth_model: w_mouth, the weight of the read opening against one landmark coordinate "
-                       "(pixels² of the mean inner-lip gap)")
-        .range(0, 1e9)
-        .param<double>("inner_lip_weight", 1.0,
-                       "with mouth_model: the weight of the regressed inner-lip points (61-63, 65-67) in E_fit")
-        .range(0, 1e6)
         .param<double>("chin_weight", defaults.chinWeight,
-                       "the weight of the regressed chin contour's points 5-11 in E_fit (with or without "
-                       "mouth_model)")
+                       "the weight of the regressed chin contour's points 5-11 in E_fit")
         .range(0, 1e6)
-        .param<double>("mouth_shape_regularization", -1.0,
-                       "with mouth_model: w_reg of jawOpen, mouthUpperUp and mouthLowerDown; negative: "
-                       "expression_regularization's")
-        .range(-1, 1e6)
         .param<std::string>("mouth_shape_model", "models/mouth_shape.bin",
                             "the mouth-shape reader (dde train --config models/mouth_shape.yaml) whose mouth, read "
                             "from the frame at the regressed corners, the fit and the output landmarks take; empty: "
@@ -79,13 +59,6 @@ class PostProcessingNode : public Node {
     options_.expressionRegularizationWeight = params.get<double>("expression_regularization");
     options_.expressionTemporalWeight = params.get<double>("expression_temporal");
     options_.chinWeight = params.get<double>("chin_weight");
-    const std::string mouthPath = params.get<std::string>("mouth_model");
-    if (!mouthPath.empty()) {
-      mouth_ = std::make_unique<eyes::MouthModel>(eyes::MouthModel::load(mouthPath));
-      options_.mouthWeight = params.get<double>("mouth_weight");
-      options_.innerLipWeight = params.get<double>("inner_lip_weight");
-      options_.mouthShapeRegularizationWeight = params.get<double>("mouth_shape_regularization");
-    }
     const std::string shapePath = params.get<std::string>("mouth_shape_model");
     if (!shapePath.empty()) {
       mouthShape_ = std::make_unique<eyes::MouthShapeModel>(eyes::MouthShapeModel::load(shapePath));
@@ -106,11 +79,9 @@ class PostProcessingNode : public Node {
           face.landmarks = landmarks.transpose();
         }
       }
-      std::optional<double> opening;
-      if (mouth_) opening = mouth_->opening(state->gray, eyes::mouthLandmarks(landmarks));
       state->shape = post.process(state->shape, landmarks, state->camera, state->bindings,
                                   state->previous ? &*state->previous : nullptr,
-                                  state->beforePrevious ? &*state->beforePrevious : nullptr, opening)
+                                  state->beforePrevious ? &*state->beforePrevious : nullptr)
                          .shape;
       publishShape(face, state->shape, *arkit_);
       face.state = std::move(state);
@@ -122,7 +93,6 @@ class PostProcessingNode : public Node {
   std::shared_ptr<const face::FaceModel> faceModel_;
   std::unique_ptr<face::ArkitMapping> arkit_;
   postprocess::PostProcessOptions options_;
-  std::unique_ptr<eyes::MouthModel> mouth_;  // the reader of E_mouth's opening; none: no term
   std::unique_ptr<eyes::MouthShapeModel> mouthShape_;  // the reader of the mouth's landmarks; none: the regressed
   double mouthShapeShare_ = 1;
 };

@@ -4,8 +4,8 @@
 
 #include "nodes/face_model/landmark_expressions.h"
 
-#include <array>
 #include <cmath>
+#include <optional>
 #include <limits>
 
 namespace dde::postprocess {
@@ -46,36 +46,7 @@ Eigen::VectorXd toUnknowns(const tracking::ShapeVector& shape, const Eigen::Quat
   return x;
 }
 
-// The inner-lip pairs (upper, lower) and the corners of signedMouthOpening.
-constexpr std::array<std::array<int, 2>, 3> kInnerLipPairs{{{61, 67}, {62, 66}, {63, 65}}};
-constexpr int kLeftCorner = 48, kRightCorner = 54;
 constexpr int kFirstChinPoint = 5, kLastChinPoint = 11;  // iBUG 68: the chin contour between the jaw corners
-
-// signedMouthOpening and its gradient over the 2 x 68 image coordinates (column-major, as the
-// Jacobians' rows). O = q·Rc / (3|c|²), c = p54 − p48, R the quarter turn taking the corner line
-// to the face's down, q = Σ (lower − upper).
-double openingAndGradient(const Eigen::Matrix2Xd& p, Eigen::VectorXd* gradient) {
-  const Eigen::Vector2d c = p.col(kRightCorner) - p.col(kLeftCorner);
-  const double c2 = c.squaredNorm();
-  if (gradient) gradient->setZero(2 * face::kLandmarkCount);
-  if (!(c2 > 1e-12)) return 0;
-  const Eigen::Vector2d rc(-c.y(), c.x());
-  Eigen::Vector2d q = Eigen::Vector2d::Zero();
-  for (const auto& [upper, lower] : kInnerLipPairs) q += p.col(lower) - p.col(upper);
-  const double opening = q.dot(rc) / (3 * c2);
-  if (gradient) {
-    const Eigen::Vector2d dq = rc / (3 * c2);
-    // d(q·Rc)/dc = Rᵀq; d(1/|c|²)/dc = −2c/|c|⁴.
-    const Eigen::Vector2d dc = Eigen::Vector2d(q.y(), -q.x()) / (3 * c2) - 2 * opening * c / c2;
-    for (const auto& [upper, lower] : kInnerLipPairs) {
-      gradient->segment<2>(2 * lower) += dq;
-      gradient->segment<2>(2 * upper) -= dq;
-    }
-    gradient->segment<2>(2 * kRightCorner) += dc;
-    gradient->segment<2>(2 * kLeftCorner) -= dc;
-  }
-  return opening;
-}
 
 class Energy {
  public:
@@ -84,12 +55,12 @@ class Energy {
          const Eigen::Quaterniond& chartRotation, const Eigen::VectorXd& regressed,
          const Eigen::VectorXd& regularization, const Eigen::VectorXd* temporalBase,
          const Eigen::VectorXd& temporal, double ridge, const Eigen::VectorXd& sparsity,
-         const Eigen::VectorXd& pointWeights, std::optional<double> mouthOpening, double mouthWeight)
+         const Eigen::VectorXd& pointWeights)
       : evaluator_(evaluator), camera_(camera), bindings_(bindings),
         target_(Eigen::Map<const Eigen::VectorXd>(landmarks.data(), 2 * face::kLandmarkCount)),
         chartRotation_(chartRotation), regressed_(regressed), regularization_(regularization),
         temporalBase_(temporalBase), temporal_(temporal), ridge_(ridge), sparsity_(sparsity),
-        pointWeights_(pointWeights), mouthOpening_(mouthOpening), mouthWeight_(mouthWeight) {}
+        pointWeights_(pointWeights) {}
 
   double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) {
     const face::RigidPose pose = poseOf(x);
@@ -99,16 +70,10 @@ class Energy {
         Eigen::Map<const Eigen::VectorXd>(projected.image.data(), 2 * face::kLandmarkCount) - target_;
     const face::LandmarkJacobians j = evaluator_.jacobians(e, pose, camera_, bindings_, false);
 
-    // dE/d(image coordinates) of E_fit and E_mouth, then through the Jacobians.
+    // dE/d(image coordinates) of E_fit, then through the Jacobians.
     const Eigen::VectorXd weighted = pointWeights_.cwiseProduct(residual);
     double energy = weighted.dot(residual) + ridge_ * e.squaredNorm() + sparsity_.dot(e);
-    Eigen::VectorXd imageGradient = 2 * weighted;
-    if (mouthOpening_ && mouthWeight_ > 0) {
-      Eigen::VectorXd openingGradient;
-      const double gap = openingAndGradient(projected.image, &openingGradient) - *mouthOpening_;
-      energy += mouthWeight_ * gap * gap;
-      imageGradient += 2 * mouthWeight_ * gap * openingGradient;
-    }
+    const Eigen::VectorXd imageGradient = 2 * weighted;
     gradient.resize(kUnknowns);
     gradient.head(kE) = j.expression.transpose() * imageGradient + 2 * ridge_ * e + sparsity_;
     gradient.segment<3>(kE) = leftJacobian(x.segment<3>(kE)).transpose() * (j.rotation.transpose() * imageGradient);
@@ -148,18 +113,11 @@ class Energy {
   double ridge_;                           // σ² of the fits' |e|² prior
   const Eigen::VectorXd& sparsity_;        // λ of the fits' sparsity prior
   const Eigen::VectorXd& pointWeights_;    // per image coordinate, E_fit's weight
-  std::optional<double> mouthOpening_;     // m of E_mouth
-  double mouthWeight_;                     // w_mouth · W²: per unit of opening², pixels²
   Eigen::VectorXd best_;
   double bestEnergy_ = std::numeric_limits<double>::infinity();
 };
 
 }  // namespace
-
-double signedMouthOpening(const Eigen::Matrix2Xd& landmarks) {
-  if (landmarks.cols() != face::kLandmarkCount) return 0;
-  return openingAndGradient(landmarks, nullptr);
-}
 
 PostProcessor::PostProcessor(const face::LandmarkEvaluator& evaluator, PostProcessOptions options)
     : evaluator_(evaluator), options_(options) {}
@@ -168,8 +126,7 @@ PostProcessResult PostProcessor::process(const tracking::ShapeVector& regressed,
                                          const Eigen::Matrix2Xd& landmarks, const face::Camera& camera,
                                          const face::LandmarkBindings& bindings,
                                          const tracking::ShapeVector* previous,
-                                         const tracking::ShapeVector* beforePrevious,
-                                         std::optional<double> mouthOpening) const {
+                                         const tracking::ShapeVector* beforePrevious) const {
   if (landmarks.cols() != face::kLandmarkCount)
     throw std::invalid_argument("post-processing needs 68 landmarks, got " + std::to_string(landmarks.cols()));
   const Eigen::Quaterniond chart = regressed.pose.rotation.normalized();
@@ -189,14 +146,6 @@ PostProcessResult PostProcessor::process(const tracking::ShapeVector& regressed,
   Eigen::VectorXd temporal = options_.temporalWeight * scaleSquared;
   temporal.head(kE) = options_.expressionTemporalWeight * scaleSquared.head(kE);
 
-  const bool mouthTerm = mouthOpening && std::isfinite(*mouthOpening) && options_.mouthWeight > 0;
-  if (mouthTerm && options_.mouthShapeRegularizationWeight >= 0) {
-    for (const char* name : {"jawOpen", "mouthUpperUp_L", "mouthUpperUp_R", "mouthLowerDown_L", "mouthLowerDown_R"}) {
-      const int k = evaluator_.model().expressionIndex(name);
-      regularization[k] = options_.mouthShapeRegularizationWeight * scaleSquared[k];
-    }
-  }
-
   // E_tm = ‖x_{t−2} − 2x_{t−1} + x‖²: keep the constant part.
   std::optional<Eigen::VectorXd> temporalBase;
   if (previous && beforePrevious && temporal.maxCoeff() > 0)
@@ -208,20 +157,11 @@ PostProcessResult PostProcessor::process(const tracking::ShapeVector& regressed,
   const Eigen::VectorXd sparsity =
       face::expressionSparsityWeights(evaluator_.model(), faceSize, sigma, options_.expressionSparsity);
 
-  // E_mouth in pixels² of the mean inner-lip gap: the opening times the regressed corner distance.
   Eigen::VectorXd pointWeights = Eigen::VectorXd::Ones(2 * face::kLandmarkCount);
   pointWeights.segment(2 * kFirstChinPoint, 2 * (kLastChinPoint - kFirstChinPoint + 1))
       .setConstant(options_.chinWeight);
-  double mouthWeight = 0;
-  if (mouthTerm) {
-    const double width = (landmarks.col(kRightCorner) - landmarks.col(kLeftCorner)).norm();
-    mouthWeight = options_.mouthWeight * width * width;
-    for (const auto& pair : kInnerLipPairs)
-      for (const int k : pair) pointWeights.segment<2>(2 * k).setConstant(options_.innerLipWeight);
-  }
   Energy energy(evaluator_, camera, bindings, landmarks, chart, target, regularization,
-                temporalBase ? &*temporalBase : nullptr, temporal, sigma * sigma, sparsity, pointWeights,
-                mouthOpening, mouthWeight);
+                temporalBase ? &*temporalBase : nullptr, temporal, sigma * sigma, sparsity, pointWeights);
   Eigen::VectorXd lower = Eigen::VectorXd::Constant(kUnknowns, -std::numeric_limits<double>::infinity());
   Eigen::VectorXd upper = Eigen::VectorXd::Constant(kUnknowns, std::numeric_limits<double>::infinity());
   lower.head(kE).setZero();

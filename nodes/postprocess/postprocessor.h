@@ -16,24 +16,15 @@
 // a shape on. e has its own w_reg, the paper's 5 again since the mouth is read from the pixels
 // (nodes/eyes/mouth_shape.h): with the DDE regressor's own mouth, which hardly shows the
 // sample clips' subtle smiles, 5 drew the smile to 0 and 50 was kept; with the read mouth, 5
-// lets E_fit move e where the landmarks say so (models/expressions.md, stage 14).
+// lets the landmarks move e five times as far as 50 did, and the key shapes gain
+// (models/expressions.md, stage 14). The regression still decides most of e.
 //
 // Units: E_fit is in pixels². The parts of P are not (e is unitless, R radians, t cm), so
 // E_reg and E_tm weigh each coordinate by its effect on the landmarks: the squared norm of its
 // Jacobian column over the 68 points (pixels² per unit²), measured at the regressed pose.
 // Every term is then "squared pixels of landmark motion" like E_fit, and the paper's weights
 // 5 and 1 keep their meaning whatever the face's size in the image.
-//
-// A measured inner-lip opening (nodes/eyes/mouth.h: read from the mouth's pixels) can be one
-// more term, E_mouth = w_mouth · (W · (O(P) − m))²: O the model's inner-lip gap (the mean of
-// 61-67, 62-66, 63-65 along the perpendicular of the corner line 48-54, over the corner
-// distance), m the measurement and W the regressed corner distance, so that the term is in
-// pixels² of the mean gap. The expression basis and the other landmarks (the chin contour, the
-// outer lips) then decide how the opening splits between the jaw and the lips. Off (0) by
-// default: models/expressions.md, stage 13.
 #pragma once
-
-#include <optional>
 
 #include "nodes/face_model/landmarks.h"
 #include "nodes/types/shape_vector.h"
@@ -50,22 +41,10 @@ struct PostProcessOptions {
   double noiseFraction = 0.01;
   double expressionSparsity = 0.5;
   int maxIterations = 40;             // measured: converges in 10-25 on the sample clips
-  double mouthWeight = 0;             // w_mouth of E_mouth (0: no term even with a measurement)
-  double innerLipWeight = 1;          // the weight of the six inner-lip points (61-63, 65-67) in E_fit
-  // The weight of the chin contour's points 5-11 in E_fit, with or without E_mouth: what tells a
-  // dropped jaw from parted lips (1: every point alike).
+  // The weight of the chin contour's points 5-11 in E_fit: what tells a dropped jaw from parted
+  // lips (1: every point alike).
   double chinWeight = 1;
-  // With E_mouth: w_reg of the shapes that open the mouth (jawOpen, mouthUpperUp_L/R,
-  // mouthLowerDown_L/R), so that the landmarks and the reading, not the regression, split the
-  // opening; negative: expressionRegularizationWeight.
-  double mouthShapeRegularizationWeight = -1;
 };
-
-// The inner-lip opening E_mouth uses: the mean of the three inner-lip pairs' gaps along the
-// perpendicular of the corner line (pointing from the upper to the lower lip on an upright
-// face) over the corner distance; 0 when the corners coincide. Where the lips are apart this is
-// nearly eyes::mouthOpening; unlike it, it is smooth where they touch.
-double signedMouthOpening(const Eigen::Matrix2Xd& landmarks);
 
 struct PostProcessResult {
   tracking::ShapeVector shape;  // e in [0,1]; D = S − projection
@@ -79,13 +58,11 @@ class PostProcessor {
   PostProcessor(const face::LandmarkEvaluator& evaluator, PostProcessOptions options = {});
 
   // regressed: P̄; landmarks: S (2 x 68, pixels); previous / beforePrevious: the outputs of
-  // the two frames before (none at the start of a track: E_tm is then left out); mouthOpening:
-  // the measured inner-lip opening m of E_mouth (none: no term).
+  // the two frames before (none at the start of a track: E_tm is then left out).
   PostProcessResult process(const tracking::ShapeVector& regressed, const Eigen::Matrix2Xd& landmarks,
                             const face::Camera& camera, const face::LandmarkBindings& bindings,
                             const tracking::ShapeVector* previous = nullptr,
-                            const tracking::ShapeVector* beforePrevious = nullptr,
-                            std::optional<double> mouthOpening = std::nullopt) const;
+                            const tracking::ShapeVector* beforePrevious = nullptr) const;
 
  private:
   const face::LandmarkEvaluator& evaluator_;

@@ -10,11 +10,6 @@ dde_link_modules(pupil_eval dde_eyes dde_face_model dde_framework dde_reference_
 # The eye opening from the eye's pixels (nodes/eyes/eyelid.h).
 dde_test(eyelid_test SOURCES eyelid_test.cpp MODULES dde_eyes dde_dataset
   LINK dde_framework ${OpenCV_LIBS} TIMEOUT 120)
-# The mouth opening from the mouth's pixels (nodes/eyes/mouth.h), and its measuring tool.
-dde_test(mouth_test SOURCES mouth_test.cpp MODULES dde_eyes dde_dataset
-  LINK dde_framework ${OpenCV_LIBS} TIMEOUT 120)
-add_executable(mouth_eval mouth_eval.cpp)
-dde_link_modules(mouth_eval dde_eyes dde_dataset dde_framework ${OpenCV_LIBS})
 # The mouth's landmarks from its pixels (nodes/eyes/mouth_shape.h).
 dde_test(mouth_shape_test SOURCES mouth_shape_test.cpp MODULES dde_eyes dde_dataset
   LINK dde_framework ${OpenCV_LIBS} TIMEOUT 120)

@@ -10,7 +10,6 @@
 #include "framework/binary_io.h"
 #include "framework/paths.h"
 #include "nodes/dataset/dataset.h"
-#include "nodes/eyes/mouth.h"
 #include "nodes/eyes/mouth_shape.h"
 
 namespace dde::eyes {

@@ -122,68 +122,26 @@ TEST(PostProcessor, TheTemporalTermReducesJitter) {
   EXPECT_LT(with, 0.9 * without) << "frame-to-frame translation change: " << with << " vs " << without;
 }
 
-TEST(PostProcessor, SignedMouthOpeningIsTheInnerLipGapOverTheCornerDistance) {
-  Eigen::Matrix2Xd points = Eigen::Matrix2Xd::Zero(2, face::kLandmarkCount);
-  points.col(48) = Eigen::Vector2d(0, 10);
-  points.col(54) = Eigen::Vector2d(40, 10);
-  for (const int k : {61, 62, 63}) points.col(k) = Eigen::Vector2d(10 + 5 * (k - 61), 8);
-  for (const int k : {67, 66, 65}) points.col(k) = Eigen::Vector2d(10 + 5 * (67 - k), 14);
-  EXPECT_NEAR(signedMouthOpening(points), 6.0 / 40, 1e-12);
-  points.row(1).swap(points.row(0));  // the face turned a quarter: the gap is along the corner line's normal still
-  points.row(0) *= -1;
-  EXPECT_NEAR(signedMouthOpening(points), 6.0 / 40, 1e-12);
-}
-
-// The regressed landmarks open the mouth less than the face does (as the DDE regressor's do on
-// wide-open mouths); the measured opening as E_mouth brings the fit's mouth to it, and without a
-// measurement the fit is the one without the term.
-TEST(PostProcessor, TheMeasuredMouthOpeningOpensTheFitsMouth) {
-  const face::LandmarkEvaluator evaluator(testModel());
-  const face::FaceModel& model = testModel();
-  Scene scene = makeScene(evaluator);
-  const double truthOpening = signedMouthOpening(scene.landmarks);
-  tracking::ShapeVector regressed = scene.truth;
-  regressed.expression[model.expressionIndex("jawOpen")] = 0.1;
-  const Eigen::Matrix2Xd shut =
-      evaluator.evaluate(regressed.expression, regressed.pose, scene.camera, &scene.bindings).image;
-  const double shutOpening = signedMouthOpening(shut);
-  ASSERT_GT(truthOpening - shutOpening, 0.05);
-
-  PostProcessOptions options;
-  options.mouthWeight = 1e4;
-  const PostProcessor post(evaluator, options);
-  const auto openingOf = [&](const PostProcessResult& r) {
-    return signedMouthOpening(evaluator.evaluate(r.shape.expression, r.shape.pose, scene.camera, &scene.bindings).image);
-  };
-  const PostProcessResult without = post.process(regressed, shut, scene.camera, scene.bindings);
-  const PostProcessResult with =
-      post.process(regressed, shut, scene.camera, scene.bindings, nullptr, nullptr, truthOpening);
-  EXPECT_LT(std::abs(openingOf(without) - shutOpening), 0.02);
-  EXPECT_LT(std::abs(openingOf(with) - truthOpening), 0.2 * (truthOpening - shutOpening));
-  const PostProcessResult off = PostProcessor(evaluator).process(regressed, shut, scene.camera, scene.bindings,
-                                                                 nullptr, nullptr, truthOpening);
-  EXPECT_LT((off.shape.expression - without.shape.expression).cwiseAbs().maxCoeff(), 1e-12);
-}
-
-// The landmarks show the jaw at 0.4 where the regression says 0.1: held at the regression by the
-// expressions' w_reg, freed by the mouth shapes' own (which applies only with a measurement).
-TEST(PostProcessor, TheMouthShapesRegularizationLetsTheLandmarksMoveTheJaw) {
+// The landmarks show the jaw at 0.4 where the regression says 0.1: E_reg weighs each shape's
+// landmark effect w_reg times, so the regression decides, but at the paper's 5 the fit moves the
+// jaw about five times as far towards the landmarks as at 50 (the weight before the mouth was
+// read from the pixels; measured 0.128 against 0.105).
+TEST(PostProcessor, AtThePapersWeightTheLandmarksMoveTheJaw) {
   const face::LandmarkEvaluator evaluator(testModel());
   const int jaw = testModel().expressionIndex("jawOpen");
   const Scene scene = makeScene(evaluator);
   tracking::ShapeVector regressed = scene.truth;
   regressed.expression[jaw] = 0.1;
-  const double opening = signedMouthOpening(scene.landmarks);
-  PostProcessOptions options;
-  options.mouthWeight = 1e-6;
-  options.mouthShapeRegularizationWeight = 0.05;
-  const PostProcessor post(evaluator, options);
-  const double held = post.process(regressed, scene.landmarks, scene.camera, scene.bindings).shape.expression[jaw];
-  const double freed = post.process(regressed, scene.landmarks, scene.camera, scene.bindings, nullptr, nullptr, opening)
-                           .shape.expression[jaw];
-  EXPECT_LT(held, 0.2);
-  EXPECT_GT(freed, 0.33);
-  EXPECT_LT(freed, 0.45);
+  const auto fitted = [&](double weight) {
+    PostProcessOptions options;
+    options.expressionRegularizationWeight = weight;
+    return PostProcessor(evaluator, options).process(regressed, scene.landmarks, scene.camera, scene.bindings)
+        .shape.expression[jaw];
+  };
+  std::printf("jawOpen fitted: %.3f at w_reg 5, %.3f at 50 (landmarks 0.4, regression 0.1)\n", fitted(5), fitted(50));
+  EXPECT_EQ(PostProcessOptions{}.expressionRegularizationWeight, 5);
+  EXPECT_GT(fitted(5) - 0.1, 3 * (fitted(50) - 0.1));
+  EXPECT_LT(fitted(5), 0.2);
 }
 
 // Only the chin contour (5-11) shows the jaw at 0.4; every other point and the regression say

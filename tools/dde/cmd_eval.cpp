@@ -22,7 +22,6 @@
 #include "nodes/training/dlib_peer.h"
 #include "nodes/training/landmark_metrics.h"
 #include "nodes/regression/landmark_model_2d.h"
-#include "nodes/eyes/mouth.h"
 #include "nodes/eyes/mouth_shape.h"
 #include "tools/dde/args.h"
 #include "tools/dde/command.h"

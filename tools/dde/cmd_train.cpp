@@ -4,8 +4,8 @@
 // the detector → landmark box calibrations of YuNet and Viola-Jones), `dde` the DDE shape-vector regressor trained on
 // the fit cache of `dde fit` (photos and their mirrors as fitted), `eyelids` the eye-opening
 // regressor of nodes/eyes/eyelid.h (both eyes of every training face, reported on validation),
-// `mouth` the mouth-opening reader of nodes/eyes/mouth.h (the training faces and their mirrors
-// plus the teacher-labelled frames of the pool's training clips, reported on validation),
+// `mouth_shape` the mouth-shape reader of nodes/eyes/mouth_shape.h (the training faces and their
+// mirrors plus the teacher-labelled frames of the pool's training clips, reported on validation),
 // `appearance` the face check of nodes/appearance/face_appearance.h (likewise), `dlib-ert`
 // dlib's own ERT trainer on the 2D regressor's faces (the peer of `dde eval --dlib-trained`).
 #include <array>
@@ -13,7 +13,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <map>
 #include <random>
 #include <set>
 #include <span>
@@ -30,7 +29,6 @@
 #include "nodes/dataset/dataset.h"
 #include "nodes/detection/face_detector.h"
 #include "nodes/eyes/eyelid.h"
-#include "nodes/eyes/mouth.h"
 #include "nodes/eyes/mouth_shape.h"
 #include "nodes/face_model/face_model.h"
 #include "nodes/fitting/expression_synthesis.h"
@@ -374,7 +372,7 @@ int trainLandmarks2d(const cli::ArgParser& parser) {
   return 0;
 }
 
-// The `crops` section of an eyelid or mouth configuration.
+// The `crops` section of an eyelid or mouth-shape configuration.
 eyes::EyelidTrainingConfig readCrops(regression::TrainingConfigReader& reader) {
   eyes::EyelidTrainingConfig config;
   const auto crops = reader.root()["crops"];
@@ -448,44 +446,6 @@ int trainEyelids(const cli::ArgParser& parser) {
   return 0;
 }
 
-// The mouth's crops of each face and its mirror (group = `firstGroup` + the face's index, or
-// + its folder's index with byFolder: one clip's frames are near copies, so the reading's line
-// is measured across clips), read with a progress line.
-std::vector<eyes::EyelidSample> mouthSamples(const std::vector<dataset::LabelledFace>& faces, int jitters,
-                                             double jitterSigma, std::uint32_t seed, std::uint32_t firstGroup,
-                                             bool byFolder, const char* what) {
-  std::mt19937 random(seed);
-  std::vector<eyes::EyelidSample> samples;
-  std::map<std::string, std::uint32_t> folders;
-  const Progress progress(std::string(what) + " mouths, faces", faces.size(), 200);
-  for (std::size_t i = 0; i < faces.size(); ++i) {
-    cv::Mat gray = cv::imread(faces[i].image.string(), cv::IMREAD_GRAYSCALE);
-    if (gray.empty()) throw std::runtime_error("cannot read image " + faces[i].image.string());
-    const auto folder = folders.emplace(folderOf(faces[i].name), static_cast<std::uint32_t>(folders.size())).first->second;
-    const std::uint32_t group = firstGroup + (byFolder ? folder : static_cast<std::uint32_t>(i));
-    cv::Mat flipped;
-    cv::flip(gray, flipped, 1);
-    eyes::addMouthSamples(gray, faces[i].points.transpose(), group, jitters, jitterSigma, random, samples);
-    eyes::addMouthSamples(flipped, dataset::mirrorLandmarks(faces[i].points, gray.cols).transpose(), group, jitters,
-                          jitterSigma, random, samples);
-    progress.done(i + 1);
-  }
-  return samples;
-}
-
-// The eyelids' keys, and reading_line: `teacher` (the line measured on the teacher frames'
-// folds, the tracker's domain) or `all` (on folds of every face, as the eyelids').
-std::pair<eyes::MouthTrainingConfig, bool> loadMouthConfig(const fs::path& file) {
-  regression::TrainingConfigReader reader(file);
-  const YAML::Node& root = reader.root();
-  reader.onlyKeys(root, "(top level)", {"model", "crops", "reading_line"});
-  const eyes::MouthTrainingConfig config = readCrops(reader);
-  const std::string line = root["reading_line"] ? root["reading_line"].as<std::string>() : "teacher";
-  if (line != "teacher" && line != "all")
-    throw std::runtime_error(file.string() + ": reading_line: expected teacher or all, got '" + line + "'");
-  return {config, line == "teacher"};
-}
-
 // The teacher-labelled frames of the pool's training clips (--teacher, default
 // build/teacher/frames): they hold the open mouths the photos lack.
 std::vector<dataset::LabelledFace> loadMouthTeacherFrames(const cli::ArgParser& parser) {
@@ -496,55 +456,6 @@ std::vector<dataset::LabelledFace> loadMouthTeacherFrames(const cli::ArgParser& 
   for (const auto& face : load.faces) folders.push_back(folderOf(face.name));
   checkTeacherFolders(folders, dir.string(), parser.get("teacher-pool"));
   return load.faces;
-}
-
-int trainMouth(const cli::ArgParser& parser) {
-  const auto [config, lineOnTeacher] = loadMouthConfig(parser.get("config"));
-  const fs::path out = parser.has("out") ? parser.get("out") : "build/mouth.bin";
-  const auto start = std::chrono::steady_clock::now();
-  const auto [train, validation] = loadSplits(parser);
-  auto samples = mouthSamples(train, config.jitters, config.jitterSigma, config.seed, 0, false, "training");
-  const auto teacherFrames = loadMouthTeacherFrames(parser);
-  const std::size_t photoSamples = samples.size();
-  const auto teacherSamples = mouthSamples(teacherFrames, config.jitters, config.jitterSigma, config.seed + 7,
-                                           static_cast<std::uint32_t>(train.size()), true, "teacher");
-  samples.insert(samples.end(), teacherSamples.begin(), teacherSamples.end());
-  const eyes::MouthModel model =
-      eyes::trainMouthModel(samples, config, lineOnTeacher ? static_cast<std::uint32_t>(train.size()) : 0);
-  model.save(out);
-
-  // Validation: the labelled corners, and corners jittered as in training (the tracker's), by
-  // the labelled opening's range.
-  const double kHalf = 0.05, kWide = 0.25;  // openings over the mouth width: closed < 0.05 <= half < 0.25 <= wide
-  for (const int jitters : {1, 2}) {
-    auto held = mouthSamples(validation, jitters, config.jitterSigma, config.seed + 1, 0, false, "validation");
-    if (jitters == 2) std::erase_if(held, [i = 0](const auto&) mutable { return i++ % 2 == 0; });
-    if (held.empty()) continue;
-    std::vector<double> read, labelled;
-    std::array<double, 3> error{}, mean{}, truth{};
-    std::array<int, 3> count{};
-    for (const auto& s : held) {
-      read.push_back(model.openingOf(model.predict(s.features)));
-      labelled.push_back(s.opening);
-      const int range = s.opening < kHalf ? 0 : s.opening < kWide ? 1 : 2;
-      error[range] += std::abs(read.back() - s.opening), mean[range] += read.back(), truth[range] += s.opening;
-      ++count[range];
-    }
-    std::printf("validation (%s corners, mirrored too): %zu mouths, correlation %.3f\n",
-                jitters == 1 ? "labelled" : "jittered", held.size(), compare::correlation(read, labelled));
-    const char* names[3] = {"closed (< 0.05)", "half (0.05-0.25)", "wide (>= 0.25)"};
-    for (int r = 0; r < 3; ++r)
-      if (count[r])
-        std::printf("  %-17s %5d: labelled %.3f, read %.3f, mean |error| %.3f\n", names[r], count[r], truth[r] / count[r],
-                    mean[r] / count[r], error[r] / count[r]);
-  }
-  std::printf("the reading's line (two folds of %s): reading = %.3f + %.3f x opening\n",
-              lineOnTeacher ? "the teacher clips" : "all faces", model.readingOffset, model.readingSlope);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("trained %s: %zu mouth crops (%zu from %zu photos, %zu from %zu teacher frames), %.0f s\n",
-              out.string().c_str(), samples.size(), photoSamples, train.size(), teacherSamples.size(),
-              teacherFrames.size(), seconds);
-  return 0;
 }
 
 // Each face and its mirror, read with a progress line.
@@ -712,13 +623,13 @@ int runTrain(const std::vector<std::string>& args) {
                         "The configuration's `model:` key says which: landmarks2d (default; the 2D first-frame "
                         "regressor, from the labelled faces, mirrored as configured) or dde (the DDE shape-vector "
                         "regressor, from the fit cache of `dde fit`) or eyelids (the eye-opening regressor, from "
-                        "the labelled faces) or mouth (the mouth-opening reader, from the labelled faces and the teacher frames) or mouth_shape (the mouth-shape reader post-processing fits, from the same) or appearance (the face check behind each track's confidence, from the labelled faces) or dlib-ert "
+                        "the labelled faces) or mouth_shape (the mouth-shape reader post-processing fits, from the labelled faces and the teacher frames) or appearance (the face check behind each track's confidence, from the labelled faces) or dlib-ert "
                         "(dlib's own ERT trainer on the 2D regressor's faces, the peer of `dde eval --dlib-trained`). The regressors write a checkpoint OUT.checkpoint after every stage "
                         "and resume from it when rerun with the same configuration.");
-  parser.option("config", "FILE", "training configuration (YAML): models/cpr2d.yaml, models/dde.yaml, models/eyelids.yaml, models/mouth.yaml, "
+  parser.option("config", "FILE", "training configuration (YAML): models/cpr2d.yaml, models/dde.yaml, models/eyelids.yaml, "
                 "models/mouth_shape.yaml or models/appearance.yaml",
                 "models/cpr2d.yaml");
-  parser.option("out", "FILE", "model file to write (default: models/cpr2d.bin, models/dde.bin, models/eyelids.bin, build/mouth.bin, "
+  parser.option("out", "FILE", "model file to write (default: models/cpr2d.bin, models/dde.bin, models/eyelids.bin, "
                 "models/mouth_shape.bin, models/appearance.bin or build/dlib_ert.dat)");
   parser.option("faces", "DIR", "labelled faces, all but dde (default: $DDE_DATA_DIR/faces)");
   parser.option("fits", "CACHE", "fit cache of the train split (from `dde fit`): dde, and landmarks2d with synthesis", "build/train.ddefit");
@@ -729,8 +640,8 @@ int runTrain(const std::vector<std::string>& args) {
                 "pairs.max_faces; dde counts a photo and its mirror as 2)");
   parser.option("teacher-fits", "CACHE", "dde: also train on these teacher-labelled frames (dde label clips, then dde fit "
                 "--split all --one-identity-per-folder)");
-  parser.option("teacher", "DIR", "landmarks2d, mouth, mouth_shape: also train on these teacher-labelled frames and their "
-                "mirrors (dde label clips; mouth, mouth_shape: default build/teacher/frames)");
+  parser.option("teacher", "DIR", "landmarks2d, mouth_shape: also train on these teacher-labelled frames and their "
+                "mirrors (dde label clips; mouth_shape: default build/teacher/frames)");
   parser.option("teacher-pool", "FILE", "the pool whose training clips alone --teacher and --teacher-fits may hold", "models/teacher.yaml");
   parser.flag("no-synthesis", "landmarks2d and dde: leave out the configuration's synthesized training faces");
   parser.flag("calibrate-only", "landmarks2d: only re-learn the detector box mappings of the model in --out, on the train split");
@@ -739,11 +650,10 @@ int runTrain(const std::vector<std::string>& args) {
   if (kind == "dde") return trainDde(parser);
   if (kind == "landmarks2d") return trainLandmarks2d(parser);
   if (kind == "eyelids") return trainEyelids(parser);
-  if (kind == "mouth") return trainMouth(parser);
   if (kind == "mouth_shape") return trainMouthShape(parser);
   if (kind == "appearance") return trainAppearance(parser);
   if (kind == "dlib-ert") return trainDlibErt(parser);
-  throw std::runtime_error(parser.get("config") + ": model: expected landmarks2d, dde, eyelids, mouth, mouth_shape, appearance or dlib-ert, got '" +
+  throw std::runtime_error(parser.get("config") + ": model: expected landmarks2d, dde, eyelids, mouth_shape, appearance or dlib-ert, got '" +
                            kind + "'");
 }
 
