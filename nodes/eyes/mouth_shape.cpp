@@ -119,16 +119,14 @@ Eigen::VectorXf MouthShapeModel::pointFeatures(const cv::Mat& gray, const MouthP
 
 std::optional<MouthPoints> MouthShapeModel::read(const cv::Mat& gray, const MouthPoints& start) const {
   if (stages.empty() || stages.front().atPoints) return std::nullopt;
-  Eigen::Vector2d from = start.col(0), to = start.col(6);
-  MouthPoints mouth;
+  MouthPoints mouth = start;  // a crop stage uses only its corners
   for (const MouthShapeStage& stage : stages) {
+    const Eigen::Vector2d from = mouth.col(0), to = mouth.col(6);
     const Eigen::VectorXf f = stage.atPoints ? pointFeatures(gray, mouth) : features(gray, from, to);
     if (f.size() != stage.weights.cols()) return std::nullopt;
-    if (stage.atPoints)
-      mouth = fromCornerFrame(toCornerFrame(mouth, from, to) + stage.shapeOf(f), from, to);
-    else
-      mouth = fromCornerFrame(stage.shapeOf(f), from, to);
-    from = mouth.col(0), to = mouth.col(6);
+    Eigen::VectorXf read = stage.shapeOf(f);
+    if (stage.atPoints) read += toCornerFrame(mouth, from, to);
+    mouth = fromCornerFrame(read, from, to);
   }
   return mouth;
 }
@@ -268,75 +266,53 @@ MouthShapeModel trainMouthShapeModel(const std::vector<MouthShapeFace>& faces, c
   if (config.cropStages < 1)
     throw std::invalid_argument("mouth shape training: the first stage must read the corners' crop");
   model.trainingFingerprint = config.fingerprint();
-  // The first stage's placements: each face's labelled corners, and jittered ones.
-  struct Placement {
+  // Each face's mouth as read so far: `jitters` of them per face, the first at the labelled
+  // corners, the rest with both corners jittered (a crop stage uses only the corners).
+  struct Track {
     std::size_t face;
-    Eigen::Vector2d from, to;
+    MouthPoints mouth;
   };
   std::mt19937 random(config.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
-  std::vector<Placement> placements;
+  std::vector<Track> tracks;
   for (std::size_t i = 0; i < faces.size(); ++i) {
     const MouthPoints& mouth = faces[i].mouth;
     const double sigma = config.jitterSigma * (mouth.col(6) - mouth.col(0)).norm();
     for (int j = 0; j < std::max(config.jitters, 1); ++j) {
-      Placement p{i, mouth.col(0), mouth.col(6)};
+      Track t{i, mouth};
       if (j > 0) {
-        p.from += sigma * Eigen::Vector2d(normal(random), normal(random));
-        p.to += sigma * Eigen::Vector2d(normal(random), normal(random));
+        t.mouth.col(0) += sigma * Eigen::Vector2d(normal(random), normal(random));
+        t.mouth.col(6) += sigma * Eigen::Vector2d(normal(random), normal(random));
       }
-      placements.push_back(p);
+      tracks.push_back(t);
     }
   }
-  // Each crop stage on its placements, the next one's placements the corners it reads; then
-  // each point stage on the mouths the stages before read.
-  std::vector<std::size_t> faceOf;
-  std::vector<MouthPoints> current;
+  // Each stage on the mouths the stages before read (a track whose crop or patch leaves the
+  // frame is dropped): a crop stage reads the shape, a point stage its correction.
   for (int s = 0; s < config.cropStages + config.pointStages; ++s) {
     const bool atPoints = s >= config.cropStages;
     std::vector<Sample> samples;
-    std::vector<std::size_t> kept;  // placements or current mouths with a sample
-    const std::size_t count = atPoints ? current.size() : placements.size();
-    for (std::size_t i = 0; i < count; ++i) {
-      const std::size_t face = atPoints ? faceOf[i] : placements[i].face;
-      const MouthPoints& truth = faces[face].mouth;
-      Eigen::VectorXf f;
-      Eigen::VectorXf target;
-      if (atPoints) {
-        const Eigen::Vector2d from = current[i].col(0), to = current[i].col(6);
-        f = model.pointFeatures(faces[face].gray, current[i]);
-        if (f.size() > 0) target = toCornerFrame(truth, from, to) - toCornerFrame(current[i], from, to);
-      } else {
-        f = model.features(faces[face].gray, placements[i].from, placements[i].to);
-        if (f.size() > 0) target = toCornerFrame(truth, placements[i].from, placements[i].to);
-      }
+    std::vector<Track> kept;
+    for (const Track& t : tracks) {
+      const Eigen::Vector2d from = t.mouth.col(0), to = t.mouth.col(6);
+      const cv::Mat& gray = faces[t.face].gray;
+      Eigen::VectorXf f = atPoints ? model.pointFeatures(gray, t.mouth) : model.features(gray, from, to);
       if (f.size() == 0) continue;
+      Eigen::VectorXf target = toCornerFrame(faces[t.face].mouth, from, to);
+      if (atPoints) target -= toCornerFrame(t.mouth, from, to);
       samples.push_back({std::move(f), std::move(target)});
-      kept.push_back(i);
+      kept.push_back(t);
     }
     MouthShapeStage stage = fitStage(samples, config);
     stage.atPoints = atPoints;
-    std::vector<MouthPoints> next;
-    std::vector<std::size_t> nextFace;
-    for (std::size_t j = 0; j < samples.size(); ++j) {
-      const std::size_t i = kept[j];
-      const Eigen::VectorXf read = stage.shapeOf(samples[j].features);
-      if (atPoints) {
-        const Eigen::Vector2d from = current[i].col(0), to = current[i].col(6);
-        next.push_back(fromCornerFrame(toCornerFrame(current[i], from, to) + read, from, to));
-        nextFace.push_back(faceOf[i]);
-      } else {
-        next.push_back(fromCornerFrame(read, placements[i].from, placements[i].to));
-        nextFace.push_back(placements[i].face);
-      }
+    for (std::size_t j = 0; j < kept.size(); ++j) {
+      const Eigen::Vector2d from = kept[j].mouth.col(0), to = kept[j].mouth.col(6);
+      Eigen::VectorXf read = stage.shapeOf(samples[j].features);
+      if (atPoints) read += toCornerFrame(kept[j].mouth, from, to);
+      kept[j].mouth = fromCornerFrame(read, from, to);
     }
     model.stages.push_back(std::move(stage));
-    current = std::move(next), faceOf = std::move(nextFace);
-    if (!atPoints) {
-      placements.clear();
-      for (std::size_t j = 0; j < current.size(); ++j)
-        placements.push_back({faceOf[j], current[j].col(0), current[j].col(6)});
-    }
+    tracks = std::move(kept);
   }
   return model;
 }
