@@ -39,6 +39,11 @@ class DemAdaptationNode : public Node {
                        "measured on the sample clips: at 0.01 the identity runs away and the track is lost, at "
                        "0.03 a wide-open mouth can go to the identity and hold the mouth open for a second, at "
                        "0.05 neither; models/expressions.md)")
+        .range(0.0001, 1)
+        .param<double>("expression_noise", adaptation::AdapterOptions{}.expressionNoiseFraction,
+                       "the landmark noise of the representative frames' expression priors, as a fraction of the "
+                       "face size: post-processing's, so that the identity does not take their expressions "
+                       "(models/expressions.md)")
         .range(0.0001, 1);
   }
 
@@ -47,6 +52,7 @@ class DemAdaptationNode : public Node {
     searchFocal_ = params.get<bool>("search_focal");
     maxUsers_ = static_cast<std::size_t>(std::max<std::int64_t>(1, params.get<std::int64_t>("max_users")));
     options_.noiseFraction = params.get<double>("landmark_noise");
+    options_.expressionNoiseFraction = params.get<double>("expression_noise");
     focalPrior_ = params.get<double>("focal_prior");
     options_.focalSpread = params.get<double>("focal_spread");
   }

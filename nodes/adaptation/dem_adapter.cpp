@@ -27,10 +27,10 @@ Eigen::Map<const Eigen::VectorXd> flatten(const Eigen::Matrix2Xd& image) {
   return Eigen::Map<const Eigen::VectorXd>(image.data(), image.size());
 }
 
-// The re-fit's options: the adapter's σ, the rest fitting's defaults.
+// The re-fit's options: the adapter's expression σ_e, the rest fitting's defaults.
 fitting::FitOptions refitOptions(const AdapterOptions& options) {
   fitting::FitOptions fit;
-  fit.noiseFraction = options.noiseFraction;
+  fit.noiseFraction = options.expressionNoiseFraction;
   fit.noisePixels = options.noisePixels;
   return fit;
 }
@@ -54,9 +54,12 @@ void DemAdapter::addKeyframe(const fitting::Observation& image, const fitting::S
   if (tracked.expression.size() != model_.expressionCount())
     throw std::invalid_argument("the tracked shape has " + std::to_string(tracked.expression.size()) +
                                 " expression weights, the face model " + std::to_string(model_.expressionCount()));
-  const double sigma = options_.noisePixels > 0 ? options_.noisePixels : options_.noiseFraction * faceSize(image.points);
-  keyframes_.push_back({image, tracked, tracked, flatten(image.points), sigma * sigma,
-                        face::expressionSparsityWeights(model_, faceSize(image.points), sigma, options_.expressionSparsity)});
+  const double size = faceSize(image.points);
+  const bool pixels = options_.noisePixels > 0;
+  const double sigma = pixels ? options_.noisePixels : options_.noiseFraction * size;
+  const double expressionSigma = pixels ? options_.noisePixels : options_.expressionNoiseFraction * size;
+  keyframes_.push_back({image, tracked, tracked, flatten(image.points), sigma * sigma, expressionSigma * expressionSigma,
+                        face::expressionSparsityWeights(model_, size, expressionSigma, options_.expressionSparsity)});
   adapt();
 }
 
@@ -113,12 +116,12 @@ double DemAdapter::keyframeEnergy(const face::LandmarkEvaluator& evaluator, cons
   const face::Camera camera{focal, keyframe.image.principalPoint};
   const face::Landmarks projected = evaluator.evaluate(shape.expression, shape.pose, camera, &shape.bindings);
   const double data = (keyframe.target - flatten(projected.image)).squaredNorm();
-  return data + keyframe.sigma2 * shape.expression.squaredNorm() + keyframe.sparsity.dot(shape.expression);
+  return data + keyframe.expressionSigma2 * shape.expression.squaredNorm() + keyframe.sparsity.dot(shape.expression);
 }
 
 // Levenberg-Marquardt on all unknowns at once — the shared (u, log f) and every keyframe's
 // (ω, t, e) — minimising
-//   Σ_l [ |s_l − Π_f(R_l·B(u)e_l + t_l)|² + σ_l²|e_l|² + λ_l·e_l ] + σ̄²|u|² [+ the focal prior]
+//   Σ_l [ |s_l − Π_f(R_l·B(u)e_l + t_l)|² + σ_e,l²|e_l|² + λ_l·e_l ] + σ̄²|u|² [+ the focal prior]
 // with the contour vertices frozen. The keyframes' blocks meet only through the shared
 // unknowns, so each step eliminates them (Schur complement) and costs linearly in the
 // keyframes. e ∈ [0,1]: a weight at a bound that the gradient pushes outwards is held there
@@ -183,7 +186,7 @@ void DemAdapter::solveJointly() {
       // The expressions' gradient decides which weights stay at their bound for this step.
       const Eigen::VectorXd expressionG =
           j.expression.transpose() * residual -
-          keyframe.sigma2 * shape.expression - 0.5 * keyframe.sparsity;
+          keyframe.expressionSigma2 * shape.expression - 0.5 * keyframe.sparsity;
       Block& b = blocks[l];
       b.free = {0, 1, 2, 3, 4, 5};
       for (int i = 0; i < expressions; ++i) {
@@ -202,7 +205,7 @@ void DemAdapter::solveJointly() {
         b.g[a] = expressionG[b.free[a] - kPose];
       }
       b.H.noalias() = local.transpose() * local;
-      b.H.diagonal().tail(m - kPose).array() += keyframe.sigma2;
+      b.H.diagonal().tail(m - kPose).array() += keyframe.expressionSigma2;
       b.C.noalias() = local.transpose() * global;
       sharedH.selfadjointView<Eigen::Lower>().rankUpdate(global.transpose());
       sharedG.noalias() += global.transpose() * residual;

@@ -9,10 +9,10 @@
 // f trade against each other along a long, flat valley that alternating blocks crawl along.
 // So each step solves them together: Levenberg-Marquardt on
 //
-//   E = Σ_l [ |s_l − Π_f(R_l·B(u)e_l + t_l)|² + σ_l²|e_l|² + λ_l·e_l ] + σ̄²|u|² [+ focal prior],  e ∈ [0,1]
+//   E = Σ_l [ |s_l − Π_f(R_l·B(u)e_l + t_l)|² + σ_e,l²|e_l|² + λ_l·e_l ] + σ̄²|u|² [+ focal prior],  e ∈ [0,1]
 //
 // over (u, log f) and every keyframe's (ω, t, e) at once — fitting::Fitter's energy (λ_l its
-// sparsity prior, w_s·σ_l·|J|, with the adapter's own w_s), solved with a Schur complement over the
+// sparsity prior, w_s·σ_e,l·|J|, with the adapter's own w_s), solved with a Schur complement over the
 // keyframes' blocks (cost linear in the keyframes) — in `rounds` rounds that each first
 // re-bind the contour landmarks to the nearest silhouette point (fitting's sliding contour).
 // Each translation is solved for as (t_x/t_z, t_y/t_z, log(t_z/f)), which makes the valley a
@@ -36,10 +36,17 @@ namespace dde::adaptation {
 
 struct AdapterOptions {
   // Landmark noise σ, as fitting::FitOptions: it weighs the identity's N(0, I) prior (σ²|u|²)
-  // and the expression priors against the landmark error.
+  // (and the focal prior) against the landmark error.
   double noiseFraction = 0.01;  // of the face size
   double noisePixels = 0;       // when > 0, σ in pixels instead (e.g. synthetic noise)
-  // w_s of the expressions' sparsity prior λ = w_s·σ·|J| in the joint solve, as
+  // σ_e of the expression priors (σ_e²|e_l|², λ_l = w_s·σ_e·|J|) in the joint solve and the
+  // re-fit, as a fraction of the face size: fitting's and post-processing's, so that a
+  // keyframe's e is as free as in tracking. At the tracker's larger σ (DemAdaptation's
+  // landmark_noise) they held the keyframes' e down, each frame its own prior against one for
+  // the identity they share, and the identity took the representative frames' smiles and open
+  // mouths (models/expressions.md, stage 15). With noisePixels, σ_e = σ.
+  double expressionNoiseFraction = 0.01;
+  // w_s of the expressions' sparsity prior λ = w_s·σ_e·|J| in the joint solve, as
   // fitting::FitOptions::expressionSparsity (whose default the re-fit uses). A strong prior
   // pulls e down and biases f.
   double expressionSparsity = 0.5;
@@ -89,7 +96,8 @@ class DemAdapter {
     fitting::ShapeFit shape;   // P as last re-fitted (fitting::Fitter::fitShape)
     fitting::ShapeFit solved;  // (e, R, t) of the joint solve, its next start
     Eigen::VectorXd target;   // the landmarks as the Jacobians' 136-vector
-    double sigma2 = 0;        // σ² of its landmarks
+    double sigma2 = 0;        // σ² of its landmarks (the identity prior's share)
+    double expressionSigma2 = 0;  // σ_e² of its expression prior
     Eigen::VectorXd sparsity; // λ of its sparsity prior (face::expressionSparsityWeights)
   };
   void adapt();

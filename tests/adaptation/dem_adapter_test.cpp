@@ -128,6 +128,30 @@ TEST(DemAdapter, ConvergesWithTheFocalPrior) {
                std::invalid_argument);
 }
 
+// The real tracker's setting: the adapter assumes landmarks 5% of the face size off (the
+// DemAdaptation node's landmark_noise; ~10 px here, against the sequence's 0.5 px), tracking
+// fits e with fitting's and post-processing's 1%. With the keyframes' expression priors at 5%
+// too, their smiles and open jaws are pulled down and the identity, shared by all of them,
+// takes what e gives up. Measured over 50 frames: the identity error goes from 0.37 cm to
+// 0.47 cm (worse than the mean face) with the priors at 5%, to 0.12 cm at 1%.
+TEST(DemAdapter, TheIdentityDoesNotTakeTheExpressions) {
+  const face::FaceModel& model = testModel();
+  const Sequence sequence = makeSequence(testModel(), 50);
+  const fitting::Fitter tracker(model);  // fitting's (and post-processing's) σ: 1% of the face size
+  auto identityErrorWith = [&](double expressionNoise) {
+    DemAdapter adapter(model, {Eigen::VectorXd::Zero(model.identityCount()), sequence.focal},
+                       {.noiseFraction = 0.05, .expressionNoiseFraction = expressionNoise});
+    adaptAlong(sequence, adapter, tracker, [](int) {});
+    return identityError(model, adapter.calibration().identity, sequence.identity);
+  };
+  const double start = identityError(model, Eigen::VectorXd::Zero(model.identityCount()), sequence.identity);
+  const double held = identityErrorWith(0.05), free = identityErrorWith(0.01);
+  std::cout << "identity error from " << start << " cm: " << held << " cm with the expression priors at 5%, " << free
+            << " cm at 1%\n";
+  EXPECT_LT(free, 0.5 * start) << "the identity adapts";
+  EXPECT_LT(free, 0.5 * held) << "and does not take the expressions";
+}
+
 TEST(DemAdapter, ResetForgetsTheUserButKeepsTheCamera) {
   const face::FaceModel& model = testModel();
   const Sequence sequence = makeSequence(testModel(), 30);
