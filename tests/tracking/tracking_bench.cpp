@@ -85,10 +85,10 @@ void runTracking(benchmark::State& state, bool adaptation, const std::string& re
     stages.clear();
     for (const auto& node : result.stats) {
       if (node.name == "adapt") steps = static_cast<double>(node.calls);
-      else if (node.name != "source" && node.name != "smooth" && node.name != "record") stages[node.name] = node.p50Ms;
+      if (node.name != "source" && node.name != "smooth" && node.name != "record") stages[node.name] = node.p50Ms;
     }
   }
-  // Where the time goes: each tracker stage's median milliseconds per frame.
+  // Where the time goes: each tracker stage's median milliseconds per frame (adapt: per step).
   for (const auto& [name, ms] : stages) state.counters[name + "_p50_ms"] = ms;
   state.counters["fps"] = fps;
   state.counters["adaptation_steps"] = steps;
