@@ -77,37 +77,35 @@ MouthPoints fromCornerFrame(const Eigen::VectorXf& shape, const Eigen::Vector2d&
   return mouth;
 }
 
-Eigen::VectorXf MouthShapeStage::shapeOf(const Eigen::VectorXf& features) const {
-  return mean + basis * (weights * features + bias);
+MouthPoints MouthShapeStage::applied(const MouthPoints& mouth, const Eigen::VectorXf& features) const {
+  const Eigen::Vector2d from = mouth.col(0), to = mouth.col(6);
+  Eigen::VectorXf read = mean + basis * (weights * features + bias);  // the shape, or its correction
+  if (atPoints) read += toCornerFrame(mouth, from, to);
+  return fromCornerFrame(read, from, to);
 }
 
 int MouthShapeModel::featureCount() const { return layoutOf(pixels, cell).count(); }
 
-Eigen::VectorXf MouthShapeModel::features(const cv::Mat& gray, const Eigen::Vector2d& from,
-                                          const Eigen::Vector2d& to) const {
+Eigen::VectorXf MouthShapeModel::features(const cv::Mat& gray, const MouthPoints& mouth, bool atPoints) const {
   constexpr double kMinWidth = 10;  // frame pixels
+  const Eigen::Vector2d from = mouth.col(0), to = mouth.col(6);
   const double width = (to - from).norm();
   if (!(width >= kMinWidth) || gray.empty() || gray.type() != CV_8UC1) return {};
-  const appearance::CropFeatureLayout layout = layoutOf(pixels, cell);
   const Eigen::Vector2d u = (to - from) / width, v(-u.y(), u.x());
-  const double a = width / pixels;
-  // Crop (cx, cy) is the corner midpoint.
-  const double cx = 0.5 * (layout.width - 1), cy = kAbove * pixels;
   cv::Mat crop;
-  if (!appearance::frameCrop(gray, 0.5 * (from + to) - a * (cx * u + cy * v), u, v, a,
-                             cv::Size(layout.width, layout.height), crop))
-    return {};
-  return appearance::cropFeatures(crop, layout);
-}
-
-Eigen::VectorXf MouthShapeModel::pointFeatures(const cv::Mat& gray, const MouthPoints& mouth) const {
-  const double width = (mouth.col(6) - mouth.col(0)).norm();
-  if (!(width >= 10) || gray.empty() || gray.type() != CV_8UC1) return {};
-  const Eigen::Vector2d u = (mouth.col(6) - mouth.col(0)) / width, v(-u.y(), u.x());
+  if (!atPoints) {
+    const appearance::CropFeatureLayout layout = layoutOf(pixels, cell);
+    const double a = width / pixels;
+    // Crop (cx, cy) is the corner midpoint.
+    const double cx = 0.5 * (layout.width - 1), cy = kAbove * pixels;
+    if (!appearance::frameCrop(gray, 0.5 * (from + to) - a * (cx * u + cy * v), u, v, a,
+                               cv::Size(layout.width, layout.height), crop))
+      return {};
+    return appearance::cropFeatures(crop, layout);
+  }
   const double a = patch * width / kPatchPixels, half = 0.5 * (kPatchPixels - 1);
   const int per = kPatchLayout.count();
   Eigen::VectorXf f(kPoints * per);
-  cv::Mat crop;
   for (int i = 0; i < kPoints; ++i) {
     if (!appearance::frameCrop(gray, mouth.col(i) - a * half * (u + v), u, v, a, cv::Size(kPatchPixels, kPatchPixels),
                                crop))
@@ -121,12 +119,9 @@ std::optional<MouthPoints> MouthShapeModel::read(const cv::Mat& gray, const Mout
   if (stages.empty() || stages.front().atPoints) return std::nullopt;
   MouthPoints mouth = start;  // a crop stage uses only its corners
   for (const MouthShapeStage& stage : stages) {
-    const Eigen::Vector2d from = mouth.col(0), to = mouth.col(6);
-    const Eigen::VectorXf f = stage.atPoints ? pointFeatures(gray, mouth) : features(gray, from, to);
+    const Eigen::VectorXf f = features(gray, mouth, stage.atPoints);
     if (f.size() != stage.weights.cols()) return std::nullopt;
-    Eigen::VectorXf read = stage.shapeOf(f);
-    if (stage.atPoints) read += toCornerFrame(mouth, from, to);
-    mouth = fromCornerFrame(read, from, to);
+    mouth = stage.applied(mouth, f);
   }
   return mouth;
 }
@@ -294,10 +289,9 @@ MouthShapeModel trainMouthShapeModel(const std::vector<MouthShapeFace>& faces, c
     std::vector<Sample> samples;
     std::vector<Track> kept;
     for (const Track& t : tracks) {
-      const Eigen::Vector2d from = t.mouth.col(0), to = t.mouth.col(6);
-      const cv::Mat& gray = faces[t.face].gray;
-      Eigen::VectorXf f = atPoints ? model.pointFeatures(gray, t.mouth) : model.features(gray, from, to);
+      Eigen::VectorXf f = model.features(faces[t.face].gray, t.mouth, atPoints);
       if (f.size() == 0) continue;
+      const Eigen::Vector2d from = t.mouth.col(0), to = t.mouth.col(6);
       Eigen::VectorXf target = toCornerFrame(faces[t.face].mouth, from, to);
       if (atPoints) target -= toCornerFrame(t.mouth, from, to);
       samples.push_back({std::move(f), std::move(target)});
@@ -305,12 +299,7 @@ MouthShapeModel trainMouthShapeModel(const std::vector<MouthShapeFace>& faces, c
     }
     MouthShapeStage stage = fitStage(samples, config);
     stage.atPoints = atPoints;
-    for (std::size_t j = 0; j < kept.size(); ++j) {
-      const Eigen::Vector2d from = kept[j].mouth.col(0), to = kept[j].mouth.col(6);
-      Eigen::VectorXf read = stage.shapeOf(samples[j].features);
-      if (atPoints) read += toCornerFrame(kept[j].mouth, from, to);
-      kept[j].mouth = fromCornerFrame(read, from, to);
-    }
+    for (std::size_t j = 0; j < kept.size(); ++j) kept[j].mouth = stage.applied(kept[j].mouth, samples[j].features);
     model.stages.push_back(std::move(stage));
     tracks = std::move(kept);
   }

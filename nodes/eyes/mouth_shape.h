@@ -46,7 +46,8 @@ struct MouthShapeStage {
   Eigen::MatrixXf weights;  // K x features
   Eigen::VectorXf bias;     // K
 
-  Eigen::VectorXf shapeOf(const Eigen::VectorXf& features) const;  // the shape or correction read
+  // The mouth after this stage, from the mouth before it and the stage's features of it.
+  MouthPoints applied(const MouthPoints& mouth, const Eigen::VectorXf& features) const;
 };
 
 struct MouthShapeModel {
@@ -57,12 +58,10 @@ struct MouthShapeModel {
   std::uint64_t trainingFingerprint = 0;
 
   int featureCount() const;
-  // The crop's features with its x from `from` to `to`; empty when the mouth is narrower than
-  // 10 frame pixels or the crop leaves the frame.
-  Eigen::VectorXf features(const cv::Mat& gray, const Eigen::Vector2d& from, const Eigen::Vector2d& to) const;
-  // The point stages' features: a patch about each of the 20 points, turned with the corner
-  // line; empty when one leaves the frame.
-  Eigen::VectorXf pointFeatures(const cv::Mat& gray, const MouthPoints& mouth) const;
+  // A stage's features of the mouth read so far: a crop stage's the crop placed by its corners
+  // (columns 0 and 6), a point stage's a patch about each of the 20 points, turned with the
+  // corner line. Empty when the mouth is narrower than 10 frame pixels or a crop leaves the frame.
+  Eigen::VectorXf features(const cv::Mat& gray, const MouthPoints& mouth, bool atPoints) const;
   // The mouth in frame pixels: the cascade from the corners of `start` (only its columns 0 and
   // 6 are used); none where a crop or a patch cannot be had. (The mean of three cascades from
   // corners moved across, as the eyelids are read, cost 3x for no gain: models/expressions.md.)
