@@ -1,19 +1,23 @@
 // EyeReading: what the paper does not do, the eyes. Each eye's gaze from its pupil
 // (nodes/eyes/gaze.h), placed by the frame's model points and landmarks, gives the ARKit
-// eyeLook* weights (landmark fits hold them at 0); with an eyelid model each eye's opening is
-// read from its pixels (nodes/eyes/eyelid.h) and sets eyeBlink, since the regressed lid
-// landmarks hardly move on a blink. eyeBlink is where the measured opening lies between the
-// user model's own openings with that eye's blink at 0 and at 1 (the frame's other weights
-// and pose). The measurement's bias differs between a person's two eyes, so each eye's opening
-// is divided by its share of the two eyes' median ratios to the model over the last
-// opening_history frames of the user; the common level, which drifts with the eyes, stays
-// (the measurements: models/expressions.md).
+// eyeLook* weights (landmark fits hold them at 0); with an eyelid model each eye's opening and
+// lower lid are read from its pixels (nodes/eyes/eyelid.h) and set eyeBlink and eyeSquint,
+// since the regressed lid landmarks hardly move on a blink or a squint. eyeBlink is where the
+// measured opening lies between the user model's own openings with that eye's blink at 0 and
+// at 1 (the frame's other weights and pose). The measurement's bias differs between a person's
+// two eyes, so each eye's opening is divided by its share of the two eyes' median ratios to the
+// model over the last opening_history frames of the user; the common level, which drifts with
+// the eyes, stays. eyeSquint is where the measured lower lid lies between the user's relaxed
+// face (every weight 0) and the same with that eye's squint at 1, in the frame's pose: the
+// lower lid's whole rise, whichever weights of the fit also raise it (the measurements:
+// models/expressions.md, stages 8 and 16).
 //   YAML: - {name: eyes, type: EyeReading}
 //         edges: check.TRACKS -> eyes.TRACKS; eyes.TRACKS -> select.TRACKS
 #include <algorithm>
 #include <cmath>
 #include <deque>
 #include <map>
+#include <optional>
 
 #include "framework/node.h"
 #include "nodes/eyes/eyelid.h"
@@ -28,11 +32,11 @@ namespace {
 class EyeReadingNode : public Node {
  public:
   static void contract(NodeContract& c) {
-    c.summary("the eyes: gaze (eyeLook*) from the pupils, eyeBlink from the lids' pixels")
+    c.summary("the eyes: gaze (eyeLook*) from the pupils, eyeBlink and eyeSquint from the lids' pixels")
         .input<FaceTracks>("TRACKS", "the tracked faces")
-        .output<FaceTracks>("TRACKS", "the faces with their eyes' gaze, opening and eyeLook*/eyeBlink weights")
+        .output<FaceTracks>("TRACKS", "the faces with their eyes' gaze, opening and eyeLook*/eyeBlink/eyeSquint weights")
         .param<std::string>("eyelid_model", "models/eyelids.bin",
-                            "the eye-opening regressor that sets eyeBlink from the eyes' pixels; empty: eyeBlink "
+                            "the eyelid reader that sets eyeBlink and eyeSquint from the eyes' pixels; empty: both "
                             "from the expression")
         .param<std::string>("face_model", "", "the face model file; empty: the one dde model build wrote")
         .param<std::int64_t>("opening_history", 1800, "frames of measured / model lid opening that balance the eyes")
@@ -43,6 +47,8 @@ class EyeReadingNode : public Node {
     faceModel_ = face::sharedFaceModel(params.get<std::string>("face_model"));
     blink_ = {faceModel_->expressionIndex("eyeBlink_L"), faceModel_->expressionIndex("eyeBlink_R")};
     arkitBlink_ = {face::arkitIndex("eyeBlinkLeft"), face::arkitIndex("eyeBlinkRight")};
+    squint_ = {faceModel_->expressionIndex("eyeSquint_L"), faceModel_->expressionIndex("eyeSquint_R")};
+    arkitSquint_ = {face::arkitIndex("eyeSquintLeft"), face::arkitIndex("eyeSquintRight")};
     history_ = static_cast<int>(params.get<std::int64_t>("opening_history"));
     const std::string eyelidPath = params.get<std::string>("eyelid_model");
     if (!eyelidPath.empty()) eyelids_ = std::make_unique<eyes::EyelidModel>(eyes::EyelidModel::load(eyelidPath));
@@ -71,16 +77,28 @@ class EyeReadingNode : public Node {
     face.rightEye = eyes::locateGaze(gray, points, false, shape.pose, state.camera, modelPoints);
     eyes::eyeLookWeights(face.leftEye, face.rightEye, face.blendshapes);
     if (!eyelids_) return;
+    auto modelImage = [&](const Eigen::VectorXd& e) {
+      return state.evaluator->evaluate(e, shape.pose, state.camera, &state.bindings).image;
+    };
+    // The relaxed face, and the same with both eyes' squint at 1 (each moves its own eye only).
+    Eigen::VectorXd relaxed = Eigen::VectorXd::Zero(shape.expression.size()), squinted = relaxed;
+    squinted[squint_[0]] = squinted[squint_[1]] = 1;
+    const Eigen::Matrix2Xd relaxedImage = modelImage(relaxed), squintedImage = modelImage(squinted);
     std::array<double, 2> open{}, shut{};
+    std::array<std::optional<double>, 2> squint;
     for (const int side : {0, 1}) {
       const bool left = side == 0;
       EyeGaze& eye = left ? face.leftEye : face.rightEye;
-      eye.opening = eyelids_->opening(gray, eyes::eyeLandmarks(points, left), left);
+      const auto reading = eyelids_->read(gray, eyes::eyeLandmarks(points, left), left);
+      if (reading) {
+        eye.opening = reading->opening;
+        squint[side] = eyes::weightBetween(reading->lowerLid, eyes::lowerLidDepth(eyes::eyeLandmarks(relaxedImage, left)),
+                                           eyes::lowerLidDepth(eyes::eyeLandmarks(squintedImage, left)));
+      }
       auto modelOpening = [&](double weight) {
         Eigen::VectorXd e = shape.expression;
         e[blink_[side]] = weight;
-        return eyes::landmarkOpening(
-            eyes::eyeLandmarks(state.evaluator->evaluate(e, shape.pose, state.camera, &state.bindings).image, left));
+        return eyes::landmarkOpening(eyes::eyeLandmarks(modelImage(e), left));
       };
       open[side] = modelOpening(0), shut[side] = modelOpening(1);
       if (!eye.opening || !(open[side] > 1e-6)) continue;
@@ -99,14 +117,16 @@ class EyeReadingNode : public Node {
     for (const int side : {0, 1}) {
       const EyeGaze& eye = side == 0 ? face.leftEye : face.rightEye;
       if (!eye.opening || !std::isfinite(*eye.opening)) continue;  // the expression's eyeBlink stays
-      const double weight = eyes::blinkWeight(*eye.opening / share[side], open[side], shut[side]);
+      const double weight = eyes::weightBetween(*eye.opening / share[side], open[side], shut[side]);
       if (std::isfinite(weight)) face.blendshapes[arkitBlink_[side]] = weight;
+      if (squint[side]) face.blendshapes[arkitSquint_[side]] = *squint[side];
     }
   }
 
   std::shared_ptr<const face::FaceModel> faceModel_;
   std::unique_ptr<eyes::EyelidModel> eyelids_;
-  std::array<int, 2> blink_{}, arkitBlink_{};  // eyeBlink in e and in the ARKit weights, left / right
+  std::array<int, 2> blink_{}, arkitBlink_{};    // eyeBlink in e and in the ARKit weights, left / right
+  std::array<int, 2> squint_{}, arkitSquint_{};  // eyeSquint, the same
   int history_ = 1800;
   std::map<int, Ratios> ratios_;  // by track id
 };

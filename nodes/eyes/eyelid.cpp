@@ -20,7 +20,7 @@ constexpr int kCropHeight = kLidPixels;         // 1 eye width
 const appearance::CropFeatureLayout kFeatures{kCropWidth, kCropHeight, 2, 6, 8};
 const int kFeatureCount = kFeatures.count();
 
-const BinaryFormat kFileFormat{"DDEEYELD", 2, "eyelid model", "retrain it (dde train --config models/eyelids.yaml)"};
+const BinaryFormat kFileFormat{"DDEEYELD", 3, "eyelid model", "retrain it (dde train --config models/eyelids.yaml)"};
 
 // The crop of an eye from its corners (frame pixels), outer corner on the left; false when
 // the eye is too narrow or the crop leaves the frame.
@@ -47,10 +47,18 @@ double landmarkOpening(const Eigen::Matrix<double, 2, 6>& eye) {
   return 0.5 * ((eye.col(1) - eye.col(5)).norm() + (eye.col(2) - eye.col(4)).norm()) / width;
 }
 
-double blinkWeight(double measured, double openAtZero, double openAtOne) {
-  const double range = openAtZero - openAtOne;
+double lowerLidDepth(const Eigen::Matrix<double, 2, 6>& eye) {
+  const Eigen::Vector2d along = eye.col(3) - eye.col(0);
+  const double width = along.norm();
+  if (!(width > 0)) return 0;
+  const Eigen::Vector2d down = Eigen::Vector2d(-along.y(), along.x()) / width;  // p0 → p3 runs to the image's right
+  return 0.5 * (eye.col(4) + eye.col(5) - 2 * eye.col(0)).dot(down) / width;
+}
+
+double weightBetween(double measured, double atZero, double atOne) {
+  const double range = atZero - atOne;
   if (!(range > 1e-6) || std::isnan(measured)) return 0;
-  return std::clamp((openAtZero - measured) / range, 0.0, 1.0);
+  return std::clamp((atZero - measured) / range, 0.0, 1.0);
 }
 
 Eigen::VectorXf eyelidFeatures(const cv::Mat& gray, const Eigen::Matrix<double, 2, 6>& eye, bool leftEye,
@@ -63,32 +71,23 @@ Eigen::VectorXf eyelidFeatures(const cv::Mat& gray, const Eigen::Matrix<double, 
   return appearance::cropFeatures(crop, kFeatures);
 }
 
-double EyelidModel::predict(const Eigen::VectorXf& features) const {
-  return std::max(0.0, static_cast<double>(weights.dot(features) + bias));
+double RidgeReading::reading(const Eigen::VectorXf& features) const {
+  return static_cast<double>(weights.dot(features) + bias);
 }
 
-double RidgeReading::openingOf(double reading) const {
+double RidgeReading::valueOf(double reading) const {
   return std::max(0.0, (reading - readingOffset) / readingSlope);
 }
 
-void RidgeReading::save(const std::filesystem::path& file, const BinaryFormat& format, int resolution) const {
-  BinaryWriter out;
-  out.put(trainingFingerprint);
-  out.put<std::int32_t>(resolution);
+void RidgeReading::put(BinaryWriter& out) const {
   out.putArray(weights.data(), static_cast<std::size_t>(weights.size()));
   out.put(bias);
   out.put(readingOffset);
   out.put(readingSlope);
-  writeBinaryFile(file, format, out.bytes());
 }
 
-RidgeReading RidgeReading::load(const std::filesystem::path& file, const BinaryFormat& format, int resolution,
-                                int featureCount) {
-  const std::string payload = readBinaryFile(file, format);
-  BinaryReader in(payload, format.name + " " + file.string());
+RidgeReading RidgeReading::get(BinaryReader& in, int featureCount) {
   RidgeReading model;
-  model.trainingFingerprint = in.get<std::uint64_t>("training fingerprint");
-  if (in.get<std::int32_t>("crop resolution") != resolution) in.fail("made for another crop resolution");
   const auto w = in.getVector<float>("weights", 1 << 16);
   if (static_cast<int>(w.size()) != featureCount) in.fail("made for another feature layout");
   model.weights = Eigen::Map<const Eigen::VectorXf>(w.data(), static_cast<Eigen::Index>(w.size()));
@@ -98,34 +97,47 @@ RidgeReading RidgeReading::load(const std::filesystem::path& file, const BinaryF
   if (!model.weights.allFinite() || !std::isfinite(model.bias)) in.fail("weights are not finite");
   if (!std::isfinite(model.readingOffset) || !(model.readingSlope > 0.05 && model.readingSlope < 20))
     in.fail("has an implausible reading line");
-  if (!in.atEnd()) in.fail("unexpected bytes after the model");
   return model;
 }
 
-std::optional<double> EyelidModel::opening(const cv::Mat& gray, const Eigen::Matrix<double, 2, 6>& eye,
-                                           bool leftEye) const {
+std::optional<EyelidReading> EyelidModel::read(const cv::Mat& gray, const Eigen::Matrix<double, 2, 6>& eye,
+                                               bool leftEye) const {
   // The mean over the crop at the corners and two with both corners moved up and down by
   // kTestShift eye widths: the reading's frame-to-frame noise falls (eyeBlink's correlation
   // with MediaPipe on cap12: one crop 0.65, three 0.71, five 0.72), at ~7 µs a crop.
   constexpr double kTestShift = 0.04;
   const Eigen::Vector2d along = (eye.col(3) - eye.col(0)) * kTestShift;
   const Eigen::Vector2d across(-along.y(), along.x());
-  double sum = 0;
+  double openingSum = 0, lowerLidSum = 0;
   for (const double side : {0.0, 1.0, -1.0}) {
     Eigen::Matrix<double, 2, 6> moved = eye;
     moved.colwise() += side * across;
     const Eigen::VectorXf f = eyelidFeatures(gray, moved, leftEye);
-    if (f.size() != weights.size()) return std::nullopt;
-    sum += weights.dot(f) + bias;
+    if (f.size() != opening.weights.size() || f.size() != lowerLid.weights.size()) return std::nullopt;
+    openingSum += opening.reading(f);
+    lowerLidSum += lowerLid.reading(f);
   }
-  return openingOf(sum / 3);
+  return EyelidReading{opening.valueOf(openingSum / 3), lowerLid.valueOf(lowerLidSum / 3)};
 }
 
-void EyelidModel::save(const std::filesystem::path& file) const { RidgeReading::save(file, kFileFormat, kLidPixels); }
+void EyelidModel::save(const std::filesystem::path& file) const {
+  BinaryWriter out;
+  out.put(trainingFingerprint);
+  out.put<std::int32_t>(kLidPixels);
+  opening.put(out);
+  lowerLid.put(out);
+  writeBinaryFile(file, kFileFormat, out.bytes());
+}
 
 EyelidModel EyelidModel::load(const std::filesystem::path& file) {
+  const std::string payload = readBinaryFile(file, kFileFormat);
+  BinaryReader in(payload, kFileFormat.name + " " + file.string());
   EyelidModel model;
-  static_cast<RidgeReading&>(model) = RidgeReading::load(file, kFileFormat, kLidPixels, kFeatureCount);
+  model.trainingFingerprint = in.get<std::uint64_t>("training fingerprint");
+  if (in.get<std::int32_t>("crop resolution") != kLidPixels) in.fail("made for another crop resolution");
+  model.opening = RidgeReading::get(in, kFeatureCount);
+  model.lowerLid = RidgeReading::get(in, kFeatureCount);
+  if (!in.atEnd()) in.fail("unexpected bytes after the model");
   return model;
 }
 
@@ -142,7 +154,7 @@ void addEyelidSamples(const cv::Mat& gray, const Eigen::Matrix2Xd& landmarks, st
   for (const bool leftEye : {true, false}) {
     const Eigen::Matrix<double, 2, 6> eye = landmarks.middleCols<6>(leftEye ? 42 : 36);
     const double width = (eye.col(3) - eye.col(0)).norm();
-    const auto opening = static_cast<float>(landmarkOpening(eye));
+    const auto opening = static_cast<float>(landmarkOpening(eye)), lowerLid = static_cast<float>(lowerLidDepth(eye));
     for (int j = 0; j < std::max(jitters, 1); ++j) {
       Eigen::Matrix<double, 2, 6> moved = eye;
       if (j > 0) {
@@ -150,23 +162,23 @@ void addEyelidSamples(const cv::Mat& gray, const Eigen::Matrix2Xd& landmarks, st
           moved.col(corner) += jitterSigma * width * Eigen::Vector2d(normal(random), normal(random));
       }
       Eigen::VectorXf f = eyelidFeatures(gray, moved, leftEye);
-      if (f.size() > 0) samples.push_back({std::move(f), opening, face});
+      if (f.size() > 0) samples.push_back({std::move(f), opening, lowerLid, face});
     }
   }
 }
 
 namespace {
 
-// Ridge regression on the samples KEEP accepts.
-template <class Keep>
-EyelidModel ridgeRegression(const std::vector<EyelidSample>& samples, double ridge, Keep keep) {
+// Ridge regression of TARGET on the samples KEEP accepts.
+template <class Target, class Keep>
+RidgeReading ridgeRegression(const std::vector<EyelidSample>& samples, double ridge, Target target, Keep keep) {
   if (samples.empty()) throw std::runtime_error("eyelid training: fewer than two eye crops");
   Eigen::Index n = 0;
   const Eigen::Index m = samples.front().features.size();
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(m);
   double targetMean = 0;
   for (const auto& s : samples)
-    if (keep(s)) mean += s.features.cast<double>(), targetMean += s.opening, ++n;
+    if (keep(s)) mean += s.features.cast<double>(), targetMean += target(s), ++n;
   if (n < 2) throw std::runtime_error("eyelid training: fewer than two eye crops");
   mean /= static_cast<double>(n);
   targetMean /= static_cast<double>(n);
@@ -181,44 +193,54 @@ EyelidModel ridgeRegression(const std::vector<EyelidSample>& samples, double rid
     if (!keep(s)) continue;
     const Eigen::VectorXd z = (s.features.cast<double>() - mean).cwiseQuotient(scale);
     normal.selfadjointView<Eigen::Lower>().rankUpdate(z);
-    right += z * (s.opening - targetMean);
+    right += z * (target(s) - targetMean);
   }
   normal = normal.selfadjointView<Eigen::Lower>();
   normal.diagonal().array() += ridge * static_cast<double>(n);
   const Eigen::VectorXd w = normal.ldlt().solve(right);
-  EyelidModel model;
+  RidgeReading model;
   model.weights = w.cwiseQuotient(scale).cast<float>();
   model.bias = static_cast<float>(targetMean - w.cwiseQuotient(scale).dot(mean));
+  return model;
+}
+
+// The regression of TARGET on all samples, with its reading's line: each half of the faces
+// read by the regression of the other half (readings clamped at 0), and the least-squares line
+// of those readings against the labelled values.
+template <class Target>
+RidgeReading trainReading(const std::vector<EyelidSample>& samples, double ridge, Target target) {
+  RidgeReading model = ridgeRegression(samples, ridge, target, [](const EyelidSample&) { return true; });
+  std::vector<double> reading(samples.size());
+  for (const std::uint32_t fold : {0u, 1u}) {
+    const RidgeReading other =
+        ridgeRegression(samples, ridge, target, [&](const EyelidSample& s) { return s.face % 2 != fold; });
+    for (std::size_t i = 0; i < samples.size(); ++i)
+      if (samples[i].face % 2 == fold) reading[i] = std::max(0.0, other.reading(samples[i].features));
+  }
+  double meanReading = 0, meanValue = 0;
+  for (std::size_t i = 0; i < samples.size(); ++i) meanReading += reading[i], meanValue += target(samples[i]);
+  meanReading /= static_cast<double>(samples.size());
+  meanValue /= static_cast<double>(samples.size());
+  double covariance = 0, variance = 0;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const double d = target(samples[i]) - meanValue;
+    covariance += (reading[i] - meanReading) * d;
+    variance += d * d;
+  }
+  if (variance > 0 && covariance > 0) {
+    model.readingSlope = static_cast<float>(covariance / variance);
+    model.readingOffset = static_cast<float>(meanReading - covariance / variance * meanValue);
+  }
   return model;
 }
 
 }  // namespace
 
 EyelidModel trainEyelidModel(const std::vector<EyelidSample>& samples, const EyelidTrainingConfig& config) {
-  EyelidModel model = ridgeRegression(samples, config.ridge, [](const EyelidSample&) { return true; });
+  EyelidModel model;
+  model.opening = trainReading(samples, config.ridge, [](const EyelidSample& s) { return double{s.opening}; });
+  model.lowerLid = trainReading(samples, config.ridge, [](const EyelidSample& s) { return double{s.lowerLid}; });
   model.trainingFingerprint = config.fingerprint();
-
-  // The reading's line: each half of the faces read by the regression of the other half, and
-  // the least-squares line of those readings against the labelled openings.
-  std::vector<double> reading(samples.size());
-  for (const std::uint32_t fold : {0u, 1u}) {
-    const EyelidModel other = ridgeRegression(samples, config.ridge, [&](const EyelidSample& s) { return s.face % 2 != fold; });
-    for (std::size_t i = 0; i < samples.size(); ++i)
-      if (samples[i].face % 2 == fold) reading[i] = other.predict(samples[i].features);
-  }
-  double meanReading = 0, meanOpening = 0;
-  for (std::size_t i = 0; i < samples.size(); ++i) meanReading += reading[i], meanOpening += samples[i].opening;
-  meanReading /= static_cast<double>(samples.size());
-  meanOpening /= static_cast<double>(samples.size());
-  double covariance = 0, variance = 0;
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    covariance += (reading[i] - meanReading) * (samples[i].opening - meanOpening);
-    variance += (samples[i].opening - meanOpening) * (samples[i].opening - meanOpening);
-  }
-  if (variance > 0 && covariance > 0) {
-    model.readingSlope = static_cast<float>(covariance / variance);
-    model.readingOffset = static_cast<float>(meanReading - covariance / variance * meanOpening);
-  }
   return model;
 }
 

@@ -45,7 +45,7 @@ void BM_EyelidOpening(benchmark::State& state) {
   const auto eye = dde::eyes::testing::drawEye(static_cast<double>(state.range(0)), 0.08, -0.02);
   const auto model = dde::eyes::EyelidModel::load(DDE_SOURCE_DIR "/models/eyelids.bin");
   for (auto _ : state) {
-    auto opening = model.opening(eye.gray, eye.landmarks, true);
+    auto opening = model.read(eye.gray, eye.landmarks, true);
     benchmark::DoNotOptimize(opening);
   }
 }

@@ -8,12 +8,14 @@
 #include <filesystem>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "framework/paths.h"
 #include "framework/testing/node_runner.h"
 #include "nodes/types/adaptation_packets.h"
 #include "nodes/types/video_frame.h"
 #include "nodes/dataset/dataset.h"
+#include "nodes/eyes/eyelid.h"
 #include "nodes/face_model/face_model.h"
 #include "nodes/regression/landmark_model_2d.h"
 #include "nodes/types/face_detections.h"
@@ -321,6 +323,62 @@ TEST(EyeReading, ReadsTheEyesOfAPhotoAndLeavesThemWithoutAnEyelidModel) {
     if (withModel) EXPECT_GT(*face.leftEye.opening, 0.1) << "an open eye (the photo's person looks ahead)";
     for (double weight : face.blendshapes) EXPECT_TRUE(weight >= 0 && weight <= 1) << weight;
   }
+}
+
+// The frame with each lower lid and the skin under it moved up by LIFT eye widths (down where
+// negative), over the eyeball, fading out over half an eye width below: a lower lid that rises
+// as in a squint, the upper lid where it was.
+cv::Mat liftedLowerLids(const cv::Mat& gray, const Landmarks2d& landmarks, double lift) {
+  cv::Mat mapX(gray.size(), CV_32F), mapY(gray.size(), CV_32F);
+  for (int y = 0; y < gray.rows; ++y)
+    for (int x = 0; x < gray.cols; ++x) mapX.at<float>(y, x) = static_cast<float>(x), mapY.at<float>(y, x) = static_cast<float>(y);
+  for (const int first : {36, 42}) {
+    const double width = (landmarks.row(first + 3) - landmarks.row(first)).norm(), shift = lift * width;
+    const double centreX = 0.5 * (landmarks(first, 0) + landmarks(first + 3, 0));
+    const double lidY = 0.5 * (landmarks(first + 4, 1) + landmarks(first + 5, 1));
+    for (int y = static_cast<int>(std::ceil(lidY - std::max(shift, 0.0))); y < gray.rows; ++y)
+      for (int x = 0; x < gray.cols; ++x) {
+        const double fade = std::clamp(1 - (y - lidY - 0.2 * width) / (0.5 * width), 0.0, 1.0) *
+                            std::clamp(2 - 2 * std::abs(x - centreX) / width, 0.0, 1.0);
+        if (y >= 0) mapY.at<float>(y, x) += static_cast<float>(shift * fade);
+      }
+  }
+  cv::Mat out;
+  cv::remap(gray, out, mapX, mapY, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  return out;
+}
+
+TEST(EyeReading, ALowerLidRisingInThePixelsIsASquint) {
+  REQUIRE_PHOTO();
+  // eyeSquint L + R of a photo's regressed face, its lower lids moved up by LIFT eye widths.
+  auto squint = [](const FaceTracks& regressed, double lift) {
+    FaceTracks tracks = regressed;
+    auto state = editState(tracks.faces.front());
+    state->gray = liftedLowerLids(state->gray, tracks.faces.front().landmarks, lift);
+    tracks.faces.front().state = std::move(state);
+    NodeRunner eyes("EyeReading");
+    eyes.push("TRACKS", tracks, 0);
+    eyes.run();
+    const FaceTrack face = eyes.values<FaceTracks>("TRACKS").front().faces.front();
+    return face.blendshapes[face::arkitIndex("eyeSquintLeft")] + face.blendshapes[face::arkitIndex("eyeSquintRight")];
+  };
+  double lowered = 0, asPhotographed = 0, raised = 0;
+  int faces = 0;
+  for (const auto& photo : validationFaces()) {  // the first 6 with both eyes open
+    const Eigen::Matrix2Xd points = photo.points.transpose();
+    if (std::min(eyes::landmarkOpening(points.middleCols<6>(36)), eyes::landmarkOpening(points.middleCols<6>(42))) < 0.25)
+      continue;
+    const FaceTracks regressed = regressedFace(photo);
+    lowered += squint(regressed, -0.05), asPhotographed += squint(regressed, 0), raised += squint(regressed, 0.05);
+    if (++faces == 6) break;
+  }
+  ASSERT_EQ(faces, 6);
+  lowered /= 2 * faces, asPhotographed /= 2 * faces, raised /= 2 * faces;
+  std::printf("mean eyeSquint over %d open-eyed photos: lower lids 0.05 eye widths lower %.3f, as photographed %.3f, "
+              "0.05 higher %.3f\n", faces, lowered, asPhotographed, raised);
+  // Measured: 0.158, 0.203, 0.239.
+  EXPECT_GT(asPhotographed, lowered + 0.02);
+  EXPECT_GT(raised, asPhotographed + 0.02);
 }
 
 TEST(FrameSelection, ChoosesANewUsersFirstFramesThenOnlyNewOnes) {

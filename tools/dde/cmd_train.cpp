@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <random>
 #include <set>
 #include <span>
@@ -390,17 +391,34 @@ eyes::EyelidTrainingConfig loadEyelidConfig(const fs::path& file) {
   return readCrops(reader);
 }
 
-// Both eyes of each face, `jitters` crops each, read with a progress line.
+// The teacher-labelled frames of the pool's training clips (--teacher, default
+// build/teacher/frames): they hold the open mouths and narrowed eyes the photos lack.
+std::vector<dataset::LabelledFace> loadTeacherFrames(const cli::ArgParser& parser) {
+  const fs::path dir = parser.has("teacher") ? fs::path(parser.get("teacher")) : fs::path("build/teacher/frames");
+  auto load = dataset::loadFolder(dir);
+  for (const auto& error : load.errors) std::cerr << "dde train: skipping " << error << "\n";
+  std::vector<std::string> folders;
+  for (const auto& face : load.faces) folders.push_back(folderOf(face.name));
+  checkTeacherFolders(folders, dir.string(), parser.get("teacher-pool"));
+  return load.faces;
+}
+
+// Both eyes of each face, `jitters` crops each, read with a progress line. A face's number
+// (which half of the reading's line it is in) is FIRSTFACE + its index, or + its folder's index
+// with byFolder (a clip's frames show one person: they stay in one half).
 std::vector<eyes::EyelidSample> eyelidSamples(const std::vector<dataset::LabelledFace>& faces, int jitters,
-                                              double jitterSigma, std::uint32_t seed, const char* what) {
+                                              double jitterSigma, std::uint32_t seed, const char* what,
+                                              std::uint32_t firstFace = 0, bool byFolder = false) {
   std::mt19937 random(seed);
   std::vector<eyes::EyelidSample> samples;
+  std::map<std::string, std::uint32_t> folders;
   const Progress progress(std::string(what) + " eyes, faces", faces.size(), 100);
   for (std::size_t i = 0; i < faces.size(); ++i) {
     cv::Mat gray = cv::imread(faces[i].image.string(), cv::IMREAD_GRAYSCALE);
     if (gray.empty()) throw std::runtime_error("cannot read image " + faces[i].image.string());
-    eyes::addEyelidSamples(gray, faces[i].points.transpose(), static_cast<std::uint32_t>(i), jitters, jitterSigma,
-                           random, samples);
+    const auto index = byFolder ? folders.emplace(folderOf(faces[i].name), folders.size()).first->second
+                                : static_cast<std::uint32_t>(i);
+    eyes::addEyelidSamples(gray, faces[i].points.transpose(), firstFace + index, jitters, jitterSigma, random, samples);
     progress.done(i + 1);
   }
   return samples;
@@ -411,7 +429,11 @@ int trainEyelids(const cli::ArgParser& parser) {
   const fs::path out = parser.has("out") ? parser.get("out") : "models/eyelids.bin";
   const auto start = std::chrono::steady_clock::now();
   const auto [train, validation] = loadSplits(parser);
-  const auto samples = eyelidSamples(train, config.jitters, config.jitterSigma, config.seed, "training");
+  auto samples = eyelidSamples(train, config.jitters, config.jitterSigma, config.seed, "training");
+  const auto teacherFrames = loadTeacherFrames(parser);
+  const auto teacherSamples = eyelidSamples(teacherFrames, config.jitters, config.jitterSigma, config.seed, "teacher",
+                                            static_cast<std::uint32_t>(train.size()), true);
+  samples.insert(samples.end(), teacherSamples.begin(), teacherSamples.end());
   const eyes::EyelidModel model = eyes::trainEyelidModel(samples, config);
   model.save(out);
 
@@ -421,41 +443,33 @@ int trainEyelids(const cli::ArgParser& parser) {
     // Two crops per eye, the first at the labelled corners: keep only the jittered one.
     if (jitters == 2) std::erase_if(held, [i = 0](const auto&) mutable { return i++ % 2 == 0; });
     if (held.empty()) continue;
-    std::vector<double> predicted, labelled;
+    std::vector<double> predicted, labelled, lowerRead, lowerLabelled;
     double error = 0, closed = 0;
     int closedCount = 0;
     for (const auto& s : held) {
-      predicted.push_back(model.predict(s.features));
+      predicted.push_back(std::max(0.0, model.opening.reading(s.features)));
       labelled.push_back(s.opening);
+      lowerRead.push_back(model.lowerLid.valueOf(model.lowerLid.reading(s.features)));
+      lowerLabelled.push_back(s.lowerLid);
       error += std::abs(predicted.back() - s.opening);
       if (s.opening < 0.1) closed += predicted.back(), ++closedCount;
     }
     const double n = static_cast<double>(held.size());
-    const double corr = compare::correlation(predicted, labelled);
     const double closedReading = closedCount ? closed / closedCount : 0.0;
-    std::printf("validation (%s corners): %zu eyes, reading mean |error| %.3f, correlation %.3f; "
-                "%d eyes nearly closed (< 0.1): read %.3f on average, %.3f through the reading's line\n",
-                jitters == 1 ? "labelled" : "jittered", held.size(), error / n, corr, closedCount, closedReading,
-                model.openingOf(closedReading));
+    std::printf("validation (%s corners): %zu eyes, opening: reading mean |error| %.3f, correlation %.3f; "
+                "%d eyes nearly closed (< 0.1): read %.3f on average, %.3f through the reading's line; "
+                "lower lid: correlation %.3f\n",
+                jitters == 1 ? "labelled" : "jittered", held.size(), error / n,
+                compare::correlation(predicted, labelled), closedCount, closedReading,
+                model.opening.valueOf(closedReading), compare::correlation(lowerRead, lowerLabelled));
   }
-  std::printf("the reading's line (two folds of the train split): reading = %.3f + %.3f x opening\n",
-              model.readingOffset, model.readingSlope);
+  for (const auto& [name, reading] : {std::pair{"opening", &model.opening}, std::pair{"lower lid", &model.lowerLid}})
+    std::printf("the %s reading's line (two folds of the training faces): reading = %.3f + %.3f x value\n", name,
+                reading->readingOffset, reading->readingSlope);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("trained %s: %zu eye crops from %zu faces, %.0f s\n", out.string().c_str(), samples.size(),
-              train.size(), seconds);
+  std::printf("trained %s: %zu eye crops from %zu photos and %zu teacher frames, %.0f s\n", out.string().c_str(),
+              samples.size(), train.size(), teacherFrames.size(), seconds);
   return 0;
-}
-
-// The teacher-labelled frames of the pool's training clips (--teacher, default
-// build/teacher/frames): they hold the open mouths the photos lack.
-std::vector<dataset::LabelledFace> loadMouthTeacherFrames(const cli::ArgParser& parser) {
-  const fs::path dir = parser.has("teacher") ? fs::path(parser.get("teacher")) : fs::path("build/teacher/frames");
-  auto load = dataset::loadFolder(dir);
-  for (const auto& error : load.errors) std::cerr << "dde train: skipping " << error << "\n";
-  std::vector<std::string> folders;
-  for (const auto& face : load.faces) folders.push_back(folderOf(face.name));
-  checkTeacherFolders(folders, dir.string(), parser.get("teacher-pool"));
-  return load.faces;
 }
 
 // Each face and its mirror, read with a progress line.
@@ -495,7 +509,7 @@ int trainMouthShape(const cli::ArgParser& parser) {
   const auto start = std::chrono::steady_clock::now();
   const auto [train, validation] = loadSplits(parser);
   auto faces = mouthShapeFaces(train, "training");
-  const auto teacherFrames = loadMouthTeacherFrames(parser);
+  const auto teacherFrames = loadTeacherFrames(parser);
   const auto teacherFaces = mouthShapeFaces(teacherFrames, "teacher");
   faces.insert(faces.end(), teacherFaces.begin(), teacherFaces.end());
   const eyes::MouthShapeModel model = eyes::trainMouthShapeModel(faces, config);
