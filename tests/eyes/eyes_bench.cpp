@@ -41,15 +41,15 @@ void BM_LocateGaze(benchmark::State& state) {
 }
 BENCHMARK(BM_LocateGaze)->Arg(18)->Unit(benchmark::kMicrosecond);
 
-void BM_EyelidOpening(benchmark::State& state) {
+void BM_EyelidReading(benchmark::State& state) {
   const auto eye = dde::eyes::testing::drawEye(static_cast<double>(state.range(0)), 0.08, -0.02);
   const auto model = dde::eyes::EyelidModel::load(DDE_SOURCE_DIR "/models/eyelids.bin");
   for (auto _ : state) {
-    auto opening = model.read(eye.gray, eye.landmarks, true);
-    benchmark::DoNotOptimize(opening);
+    auto reading = model.read(eye.gray, eye.landmarks, true);
+    benchmark::DoNotOptimize(reading);
   }
 }
-BENCHMARK(BM_EyelidOpening)->Arg(18)->Arg(40)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EyelidReading)->Arg(18)->Arg(40)->Unit(benchmark::kMicrosecond);
 
 // The mouth-shape reader (nodes/eyes/mouth_shape.h) on a random-textured frame, per face: a
 // mouth ARG px wide (the sample clips' are ~45 px).
