@@ -5,7 +5,7 @@
 #       --synthesis-sheet docs/images/expression_synthesis.jpg                          (~17 min)
 # on the train split only (never the validation split), photos and mirrors as fitted, with the
 # face model tools/setup.sh builds (ICT-FaceKit and models/landmark_offsets.txt). The offsets
-# came from fits made without them (models/expressions.md, stage 8):
+# came from fits made without them (docs/expressions.md, stage 8):
 #   build/dde model build --landmark-offsets '' --out build/face_model_plain.ddem
 #   build/dde fit --model build/face_model_plain.ddem --images $DDE_DATA_DIR/faces --split train \
 #       --out build/train_plain.ddefit
@@ -25,7 +25,7 @@ regressor:
   threads: 2
 targets:
   displacement_weight: 0.3  # w_D (dde_regressor.h): with 1 the pose was never learnt and tracking drifted
-  expression_weight: 1       # w_E: 3 put e in every stage's basis but made it noisier on the clips (models/expressions.md)
+  expression_weight: 1       # w_E: 3 put e in every stage's basis but made it noisier on the clips (docs/expressions.md)
 pairs:                    # guess-truth pairs per fitted face: the paper's five classes, twice its counts
   rotation: 10            # (measured 4.94% vs 5.05% for the paper's 5/5/15/5/5)
   translation: 10
@@ -39,10 +39,10 @@ pairs:                    # guess-truth pairs per fitted face: the paper's five 
   max_faces: 0            # all fitted faces
 synthesis:                # expression transfer (nodes/fitting/expression_synthesis.h)
   expressions: 1          # copies of each fitted face with a random smile and/or brows
-  smiles: false           # measured: twice the smile amplitude, but smiles on cap13's calm frames (models/expressions.md)
+  smiles: false           # measured: twice the smile amplitude, but smiles on cap13's calm frames (docs/expressions.md)
   brows: true
   seed: 1
 refinement:
   displacement_stages: 0  # measured no gain (6.04% vs 6.03% for 3 more ordinary stages)
 runtime:
-  guesses: 10             # K of paper §4.2: with the expression fits of 18 Dec, 10 keeps the landmarks as close to dlib's as before (models/expressions.md)
+  guesses: 10             # K of paper §4.2: with the expression fits of 18 Dec, 10 keeps the landmarks as close to dlib's as before (docs/expressions.md)

@@ -24,7 +24,7 @@ target_link_libraries(dde PRIVATE dde_framework dde_mediapipe dde_reference_comp
 get_property(all_modules GLOBAL PROPERTY DDE_MODULES)
 dde_link_modules(dde ${all_modules})
 
-# A research tool: where the expression is lost on its way to the blendshapes (models/expressions.md).
+# A research tool: where the expression is lost on its way to the blendshapes (docs/expressions.md).
 add_executable(expression_study ${CMAKE_CURRENT_SOURCE_DIR}/expression_study.cpp)
 set_target_properties(expression_study PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_include_directories(expression_study PRIVATE ${CMAKE_SOURCE_DIR})

@@ -1,5 +1,5 @@
 // expression_study: where the expression is lost between the labelled landmarks and the
-// blendshape weights (issue #16; the figures are in models/expressions.md).
+// blendshape weights (issue #16; the figures are in docs/expressions.md).
 //
 //   build/expression_study photos [--sparsity W ...]  the labelled training photos that most plainly
 //        smile, close their eyes or raise their brows (chosen by their labelled landmarks): the

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The per-frame table of `expression_study clip` beside MediaPipe's reference (models/expressions.md).
+"""The per-frame table of `expression_study clip` beside MediaPipe's reference (docs/expressions.md).
 
 usage: expression_study.py STUDY.csv REF.csv.gz
 On MediaPipe's smile frames (its mouthSmile mean in its top decile) against its calm frames

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The tracker's landmarks against teacher labels of clips it never trained on, by region
-(models/expressions.md, stage 14):
+(docs/expressions.md, stage 14):
 
     build/dde label video CLIP --mediapipe MP.csv.gz --out FRAMES/KEY     # per check clip, outside the repo
     tools/expressive_check.sh RUN [--set ...]                             # the tracker's RUN/KEY.jsonl

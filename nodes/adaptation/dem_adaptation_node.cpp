@@ -38,12 +38,12 @@ class DemAdaptationNode : public Node {
                        "the tracker's landmark noise, as a fraction of the face size (weighs the identity prior; "
                        "measured on the sample clips: at 0.01 the identity runs away and the track is lost, at "
                        "0.03 a wide-open mouth can go to the identity and hold the mouth open for a second, at "
-                       "0.05 neither; on the expressive pool 0.03 and 0.1 lose the jaw; models/expressions.md)")
+                       "0.05 neither; on the expressive pool 0.03 and 0.1 lose the jaw; docs/expressions.md)")
         .range(0.0001, 1)
         .param<double>("expression_noise", adaptation::AdapterOptions{}.expressionNoiseFraction,
                        "the landmark noise of the representative frames' expression priors, as a fraction of the "
                        "face size: post-processing's, so that their expressions stay theirs (at landmark_noise "
-                       "the identity took them; models/expressions.md, stage 15)")
+                       "the identity took them; docs/expressions.md, stage 15)")
         .range(0.0001, 1);
   }
 

@@ -44,7 +44,7 @@ struct AdapterOptions {
   // keyframe's e is as free as in tracking. At the tracker's larger σ (DemAdaptation's
   // landmark_noise) they held the keyframes' e down, each frame its own prior against one for
   // the identity they share, and the identity took the representative frames' smiles and open
-  // mouths (models/expressions.md, stage 15). With noisePixels, σ_e = σ.
+  // mouths (docs/expressions.md, stage 15). With noisePixels, σ_e = σ.
   double expressionNoiseFraction = fitting::FitOptions{}.noiseFraction;
   // w_s of the expressions' sparsity prior λ = w_s·σ_e·|J| in the joint solve, as
   // fitting::FitOptions::expressionSparsity (whose default the re-fit uses). A strong prior

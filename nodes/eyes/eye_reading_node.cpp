@@ -10,7 +10,7 @@
 // the eyes, stays. eyeSquint is where the measured lower lid lies between the user's relaxed
 // face (every weight 0) and the same with that eye's squint at 1, in the frame's pose: the
 // lower lid's whole rise, whichever weights of the fit also raise it (the measurements:
-// models/expressions.md, stages 8 and 16).
+// docs/expressions.md, stages 8 and 16).
 //   YAML: - {name: eyes, type: EyeReading}
 //         edges: check.TRACKS -> eyes.TRACKS; eyes.TRACKS -> select.TRACKS
 #include <algorithm>

@@ -1,7 +1,7 @@
 // Eye opening from the eye's pixels: how far apart the lids are, and how far the lower lid
 // lies below the corner line, read from a crop placed by the two eye corners only. The
 // regressed lid landmarks hardly move on quick blinks (their opening stays at 0.34 of the eye
-// width where MediaPipe's falls to 0.13: models/expressions.md) nor when the lower lid rises
+// width where MediaPipe's falls to 0.13: docs/expressions.md) nor when the lower lid rises
 // (eyeSquint), while the corners stay put, so the crop between them shows the lids.
 //
 // Method. The crop is 1.5 x 1 eye widths about the corner midpoint, kLidPixels px per eye
@@ -14,7 +14,7 @@
 // tracker's own are (`dde train --config models/eyelids.yaml`). A ridge regression reads rare
 // values towards the common one (shut eyes read 0.15); its reading's line against the labelled
 // value, measured on faces it was not trained on (two folds), turns a reading back into a
-// value, so that a shut eye reads shut (models/expressions.md, stages 8 and 16).
+// value, so that a shut eye reads shut (docs/expressions.md, stages 8 and 16).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,7 +1,7 @@
 // The mouth's 20 landmarks read from its pixels, as the eyelids' opening is (eyelid.h): from a
 // crop placed by the two mouth corners alone, by ridge regression, so that the fit gets the
 // lips' shape (how far each lip moves, round against wide) where the DDE regressor's own mouth
-// is least precise (models/expressions.md, stage 14).
+// is least precise (docs/expressions.md, stage 14).
 //
 // Method. A cascade of ridge regressions, each to the principal components of its target (one
 // regression with a column per component). The shape is written in the frame of the corners
@@ -64,7 +64,7 @@ struct MouthShapeModel {
   Eigen::VectorXf features(const cv::Mat& gray, const MouthPoints& mouth, bool atPoints) const;
   // The mouth in frame pixels: the cascade from the corners of `start` (only its columns 0 and
   // 6 are used); none where a crop or a patch cannot be had. (The mean of three cascades from
-  // corners moved across, as the eyelids are read, cost 3x for no gain: models/expressions.md.)
+  // corners moved across, as the eyelids are read, cost 3x for no gain: docs/expressions.md.)
   std::optional<MouthPoints> read(const cv::Mat& gray, const MouthPoints& start) const;
 
   void save(const std::filesystem::path& file) const;

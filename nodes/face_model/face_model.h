@@ -130,7 +130,7 @@ class FaceModel {
   // cm; zero for the contour 0-16, which slides): the median over the training photos of the
   // labelled point minus the fit without expression (`dde model offsets`). Without them the
   // fits' expressions stood in for the labelling convention: mouthFrown, browDown, cheekSquint
-  // and noseSneer at 0.2-0.3 on ordinary faces (models/expressions.md, stage 8). Landmark
+  // and noseSneer at 0.2-0.3 on ordinary faces (docs/expressions.md, stage 8). Landmark
   // evaluation adds them; the mesh does not.
   const Eigen::Matrix3Xd& landmarkOffsets() const { return landmarkOffsets_; }
   // Throws ModelError unless OFFSETS is 3 x 68, finite and zero on the contour.

@@ -4,7 +4,7 @@
 //
 // Which: ICT's eyeLook* shapes turn the eyeball and move the eyelids a little with it; the
 // landmarks see only the lids, so a landmark fit used eyeLookDown to close an eye and
-// eyeLookIn to narrow a face (measured on the training photos: models/expressions.md) where
+// eyeLookIn to narrow a face (measured on the training photos: docs/expressions.md) where
 // the face blinked or smiled. cheekPuff moves only the contour, which annotators place loosely
 // and which slides with the pose; it stood in for face width on ordinary faces. Gaze comes from
 // the pupils (nodes/eyes), so every landmark fit — the training fits, post-processing,

@@ -5,7 +5,7 @@
 // keeps the photo's identity, pose, camera and displacements D; its landmarks are the model's
 // under the new expression plus D.
 //
-// Why: the 946 training photos hardly smile or raise their brows (models/expressions.md), so
+// Why: the 946 training photos hardly smile or raise their brows (docs/expressions.md), so
 // the regressor shrinks those expressions. Only shapes that move the skin over what the photo
 // already shows are drawn (smiles, brows): opening a closed mouth or shutting an eye would
 // need pixels the photo does not have.

@@ -16,7 +16,7 @@
 // same bar for a smile (mouth corners move ~0.1 of the eye distance) as for jawOpen (several
 // times more). A bar of w_s·σ² for every shape (w_s = 100, as before) let jawOpen on at 0.7σ
 // of evidence but a smile only at 2.9σ, a blink at 6.4σ, a brow at 9σ on a 200 px face: the
-// training fits had no smiles, blinks or raised brows (models/expressions.md). Real labels
+// training fits had no smiles, blinks or raised brows (docs/expressions.md). Real labels
 // are several σ off the model (mean residual ~7 px), so the bar is set low (w_s = 0.5).
 // The shapes landmarks cannot tell (FaceModel::landmarkExpressionBounds: eyeLook*,
 // cheekPuff) are held at 0.
@@ -74,7 +74,7 @@ struct FitOptions {
   double expressionPriorScale = 1.0;  // w_e
   // w_s of the sparsity term Σ λ_j·e_j, λ_j = w_s·σ·|J_j| (an L1 prior, linear since e ≥ 0):
   // a shape is switched on when the landmarks' evidence for it exceeds w_s/2 noise standard
-  // deviations (see the header). Measured on the training photos (models/expressions.md): the
+  // deviations (see the header). Measured on the training photos (docs/expressions.md): the
   // 25 widest mouths fit mouthSmile 0.37 at 0.5, 0.31 at 1, 0.07 at 4; the 25 closed eyes
   // eyeBlink 0.45 / 0.38 / 0.05; the 25 most ordinary faces keep mouthSmile at 0.03.
   double expressionSparsity = 0.5;

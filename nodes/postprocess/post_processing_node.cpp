@@ -33,7 +33,7 @@ class PostProcessingNode : public Node {
         .range(0, 1e6)
         .param<double>("expression_regularization", defaults.expressionRegularizationWeight,
                        "w_reg of the expression, how far e is held at the regressed e against the landmarks "
-                       "(models/expressions.md)")
+                       "(docs/expressions.md)")
         .range(0, 1e6)
         .param<double>("expression_temporal", defaults.expressionTemporalWeight,
                        "w_tm of the expression: how far e is held near the two frames before")

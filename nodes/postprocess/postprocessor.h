@@ -17,7 +17,7 @@
 // (nodes/eyes/mouth_shape.h): with the DDE regressor's own mouth, which hardly shows the
 // sample clips' subtle smiles, 5 drew the smile to 0 and 50 was kept; with the read mouth, 5
 // lets the landmarks move e five times as far as 50 did, and the key shapes gain
-// (models/expressions.md, stage 14). The regression still decides most of e.
+// (docs/expressions.md, stage 14). The regression still decides most of e.
 //
 // Units: E_fit is in pixels². The parts of P are not (e is unitless, R radians, t cm), so
 // E_reg and E_tm weigh each coordinate by its effect on the landmarks: the squared norm of its
@@ -34,7 +34,7 @@ namespace dde::postprocess {
 struct PostProcessOptions {
   double regularizationWeight = 5.0;  // w_reg of the pose (R, t), paper §4.3
   double temporalWeight = 1.0;        // w_tm of the pose, paper §4.3
-  double expressionRegularizationWeight = 5.0;  // w_reg of the expression e (measured: models/expressions.md)
+  double expressionRegularizationWeight = 5.0;  // w_reg of the expression e (measured: docs/expressions.md)
   double expressionTemporalWeight = 1.0;        // w_tm of the expression e
   // The training fits' expression priors (fitting::FitOptions): landmark noise σ as a fraction
   // of the face size (the landmark box's larger side) and the sparsity w_s.

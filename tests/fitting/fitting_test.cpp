@@ -178,7 +178,7 @@ TEST(SyntheticFit, RecoversEverythingUpToThirtyDegreesYaw) {
 // back as well as jawOpen at a photo's label noise (1% of the face size, the default prior's
 // σ): the sparsity prior's bar is in noise standard deviations of each shape's own landmark
 // motion. With a bar of w_s·σ² for every shape the fits of such a face had no smile and no
-// blink (models/expressions.md).
+// blink (docs/expressions.md).
 TEST(SyntheticFit, SmilesBlinksAndBrowsComeBackAtPhotoNoise) {
   std::mt19937 random(3);
   double smile = 0, blink = 0, brows = 0;

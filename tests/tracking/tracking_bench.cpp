@@ -21,7 +21,7 @@ namespace {
 // names the regression node's type: DdeRegression, post-processed, or Cpr2dRegression (a
 // shape fit: no post-processing); without `mouthReader` post-processing is the main job's of
 // 22 Dec, before the mouth reader (nodes/eyes/mouth_shape.h): the regressed mouth, and the
-// expressions' w_reg 50 (models/expressions.md, stage 14).
+// expressions' w_reg 50 (docs/expressions.md, stage 14).
 std::string graphText(bool adaptation, const std::string& regression, bool mouthReader) {
   const bool dde = regression == "DdeRegression";
   std::string text =

@@ -130,7 +130,7 @@ void expectTrackedOnTheFace(const std::string& clip, std::int64_t frameCount) {
               clip.c_str(), correlation("jawOpen"), correlation("mouthSmileLeft"), correlation("mouthSmileRight"),
               correlation("eyeBlinkLeft"), correlation("eyeBlinkRight"), correlation("browInnerUp"),
               report.meanGazeCorrelation, report.meanKeyCorrelation);
-  // Measured on 18 Dec (models/expressions.md), cap12 / cap13: jawOpen 0.90 / 0.93, mouthSmile
+  // Measured on 18 Dec (docs/expressions.md), cap12 / cap13: jawOpen 0.90 / 0.93, mouthSmile
   // 0.88 / 0.87 and 0.37 / 0.47, eyeBlink (nodes/eyes/eyelid.h) 0.75 / 0.78 and 0.80 / 0.87 with
   // every blink caught, browInnerUp 0.75 / 0.75 (0.16 before the brow synthesis), gaze 0.62 /
   // 0.49, the 12 key shapes 0.64 / 0.57. Before the expression fits the smiles correlated
