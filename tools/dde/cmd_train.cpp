@@ -2,8 +2,9 @@
 // validation split). The configuration's `model:` key says which: `landmarks2d` (default) is
 // the 2D landmark regressor (ESR with triangle-indexed features; mirrored per the config, with
 // the detector → landmark box calibrations of YuNet and Viola-Jones), `dde` the DDE shape-vector regressor trained on
-// the fit cache of `dde fit` (photos and their mirrors as fitted), `eyelids` the eye-opening
-// regressor of nodes/eyes/eyelid.h (both eyes of every training face, reported on validation),
+// the fit cache of `dde fit` (photos and their mirrors as fitted), `eyelids` the eyelid
+// reader of nodes/eyes/eyelid.h (both eyes of every training face and teacher-labelled frame of
+// the pool's training clips, reported on validation),
 // `mouth_shape` the mouth-shape reader of nodes/eyes/mouth_shape.h (the training faces and their
 // mirrors plus the teacher-labelled frames of the pool's training clips, reported on validation),
 // `appearance` the face check of nodes/appearance/face_appearance.h (likewise), `dlib-ert`
@@ -636,8 +637,8 @@ int runTrain(const std::vector<std::string>& args) {
                         "Train a regressor on the train split of the labelled faces and write the model file. "
                         "The configuration's `model:` key says which: landmarks2d (default; the 2D first-frame "
                         "regressor, from the labelled faces, mirrored as configured) or dde (the DDE shape-vector "
-                        "regressor, from the fit cache of `dde fit`) or eyelids (the eye-opening regressor, from "
-                        "the labelled faces) or mouth_shape (the mouth-shape reader post-processing fits, from the labelled faces and the teacher frames) or appearance (the face check behind each track's confidence, from the labelled faces) or dlib-ert "
+                        "regressor, from the fit cache of `dde fit`) or eyelids (the eyelid reader behind eyeBlink and "
+                        "eyeSquint, from the labelled faces and the teacher frames) or mouth_shape (the mouth-shape reader post-processing fits, from the labelled faces and the teacher frames) or appearance (the face check behind each track's confidence, from the labelled faces) or dlib-ert "
                         "(dlib's own ERT trainer on the 2D regressor's faces, the peer of `dde eval --dlib-trained`). The regressors write a checkpoint OUT.checkpoint after every stage "
                         "and resume from it when rerun with the same configuration.");
   parser.option("config", "FILE", "training configuration (YAML): models/cpr2d.yaml, models/dde.yaml, models/eyelids.yaml, "
@@ -654,8 +655,9 @@ int runTrain(const std::vector<std::string>& args) {
                 "pairs.max_faces; dde counts a photo and its mirror as 2)");
   parser.option("teacher-fits", "CACHE", "dde: also train on these teacher-labelled frames (dde label clips, then dde fit "
                 "--split all --one-identity-per-folder)");
-  parser.option("teacher", "DIR", "landmarks2d, mouth_shape: also train on these teacher-labelled frames and their "
-                "mirrors (dde label clips; mouth_shape: default build/teacher/frames)");
+  parser.option("teacher", "DIR", "landmarks2d, mouth_shape, eyelids: also train on these teacher-labelled frames "
+                "(dde label clips; landmarks2d and mouth_shape with their mirrors; mouth_shape and eyelids: default "
+                "build/teacher/frames)");
   parser.option("teacher-pool", "FILE", "the pool whose training clips alone --teacher and --teacher-fits may hold", "models/teacher.yaml");
   parser.flag("no-synthesis", "landmarks2d and dde: leave out the configuration's synthesized training faces");
   parser.flag("calibrate-only", "landmarks2d: only re-learn the detector box mappings of the model in --out, on the train split");
