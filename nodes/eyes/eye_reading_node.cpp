@@ -77,13 +77,17 @@ class EyeReadingNode : public Node {
     face.rightEye = eyes::locateGaze(gray, points, false, shape.pose, state.camera, modelPoints);
     eyes::eyeLookWeights(face.leftEye, face.rightEye, face.blendshapes);
     if (!eyelids_) return;
-    auto modelImage = [&](const Eigen::VectorXd& e) {
+    // Each eye's blink and squint move that eye only, so one face with both at 0 and one with
+    // both at 1 give the two eyes' model values at once.
+    auto modelImage = [&](Eigen::VectorXd e, const std::array<int, 2>& both, double weight) {
+      e[both[0]] = e[both[1]] = weight;
       return state.evaluator->evaluate(e, shape.pose, state.camera, &state.bindings).image;
     };
-    // The relaxed face, and the same with both eyes' squint at 1 (each moves its own eye only).
-    Eigen::VectorXd relaxed = Eigen::VectorXd::Zero(shape.expression.size()), squinted = relaxed;
-    squinted[squint_[0]] = squinted[squint_[1]] = 1;
-    const Eigen::Matrix2Xd relaxedImage = modelImage(relaxed), squintedImage = modelImage(squinted);
+    const Eigen::Matrix2Xd openImage = modelImage(shape.expression, blink_, 0),
+                           shutImage = modelImage(shape.expression, blink_, 1);
+    // The relaxed face (every weight 0), and the same with the squints at 1.
+    const Eigen::VectorXd relaxed = Eigen::VectorXd::Zero(shape.expression.size());
+    const Eigen::Matrix2Xd relaxedImage = modelImage(relaxed, squint_, 0), squintedImage = modelImage(relaxed, squint_, 1);
     std::array<double, 2> open{}, shut{};
     std::array<std::optional<double>, 2> squint;
     for (const int side : {0, 1}) {
@@ -95,12 +99,8 @@ class EyeReadingNode : public Node {
         squint[side] = eyes::weightBetween(reading->lowerLid, eyes::lowerLidDepth(eyes::eyeLandmarks(relaxedImage, left)),
                                            eyes::lowerLidDepth(eyes::eyeLandmarks(squintedImage, left)));
       }
-      auto modelOpening = [&](double weight) {
-        Eigen::VectorXd e = shape.expression;
-        e[blink_[side]] = weight;
-        return eyes::landmarkOpening(eyes::eyeLandmarks(modelImage(e), left));
-      };
-      open[side] = modelOpening(0), shut[side] = modelOpening(1);
+      open[side] = eyes::landmarkOpening(eyes::eyeLandmarks(openImage, left));
+      shut[side] = eyes::landmarkOpening(eyes::eyeLandmarks(shutImage, left));
       if (!eye.opening || !(open[side] > 1e-6)) continue;
       std::deque<double>& history = ratios.eyes[side];
       history.push_back(*eye.opening / open[side]);

@@ -430,8 +430,8 @@ int trainEyelids(const cli::ArgParser& parser) {
   const fs::path out = parser.has("out") ? parser.get("out") : "models/eyelids.bin";
   const auto start = std::chrono::steady_clock::now();
   const auto [train, validation] = loadSplits(parser);
-  auto samples = eyelidSamples(train, config.jitters, config.jitterSigma, config.seed, "training");
   const auto teacherFrames = loadTeacherFrames(parser);
+  auto samples = eyelidSamples(train, config.jitters, config.jitterSigma, config.seed, "training");
   const auto teacherSamples = eyelidSamples(teacherFrames, config.jitters, config.jitterSigma, config.seed, "teacher",
                                             static_cast<std::uint32_t>(train.size()), true);
   samples.insert(samples.end(), teacherSamples.begin(), teacherSamples.end());
@@ -509,8 +509,8 @@ int trainMouthShape(const cli::ArgParser& parser) {
   const fs::path out = parser.has("out") ? parser.get("out") : "models/mouth_shape.bin";
   const auto start = std::chrono::steady_clock::now();
   const auto [train, validation] = loadSplits(parser);
-  auto faces = mouthShapeFaces(train, "training");
   const auto teacherFrames = loadTeacherFrames(parser);
+  auto faces = mouthShapeFaces(train, "training");
   const auto teacherFaces = mouthShapeFaces(teacherFrames, "teacher");
   faces.insert(faces.end(), teacherFaces.begin(), teacherFaces.end());
   const eyes::MouthShapeModel model = eyes::trainMouthShapeModel(faces, config);
